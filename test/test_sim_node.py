@@ -15,6 +15,7 @@
 """The sim node, driven only through ROS: topics, values, parameters, inputs, services."""
 
 import math
+import os
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -399,3 +400,85 @@ def test_wall_clock_stamped_input_is_applied_at_the_next_tick(sim):
         time.sleep(0.01)
     probe.call(Trigger, 'step', Trigger.Request())
     assert node.engine.stats.impacts == 1  # applied, not parked ~1.8e9 s in the future
+
+
+def _thread_cpus(node):
+    """CPUs the simulation thread may run on, read from /proc (a kernel-side view)."""
+    tid = node._thread.native_id
+    with open(f'/proc/self/task/{tid}/status') as f:
+        for line in f:
+            if line.startswith('Cpus_allowed_list:'):
+                return line.split(':', 1)[1].strip()
+    return None
+
+
+@pytest.mark.skipif(not hasattr(os, 'sched_setaffinity'), reason='Linux only')
+def test_cpu_affinity_pins_only_the_simulation_thread(sim):
+    cpu = max(os.sched_getaffinity(0))
+    before = os.sched_getaffinity(0)
+    node, probe = sim(real_time_factor=1.0, cpu_affinity=cpu)
+    probe.subscribe(DiagnosticArray, '/diagnostics')
+    probe.wait_for('/diagnostics', n=1, timeout=5.0)
+    assert _thread_cpus(node) == str(cpu)
+    assert os.sched_getaffinity(0) == before  # the executor's thread is not pinned
+    values, _ = diag_values(probe, 'timing')
+    assert values['sim_thread_cpu'] == str(cpu)
+    assert values['cpu_kept_awake'] == 'false'
+
+
+def test_cpu_affinity_outside_the_machine_warns_and_runs_unpinned(sim):
+    node, probe = sim(real_time_factor=1.0, cpu_affinity=1023, keep_cpu_awake=True)
+    probe.wait_for('joint_states', n=5)
+    assert node.pinned_cpu is None and node._idle_limit is None
+    n = len(probe.messages('joint_states'))
+    time.sleep(0.2)
+    assert len(probe.messages('joint_states')) > n  # still stepping
+
+
+def test_keep_cpu_awake_without_a_cpu_is_not_applied(sim):
+    node, probe = sim(real_time_factor=1.0, keep_cpu_awake=True)
+    probe.wait_for('joint_states', n=5)
+    assert node._idle_limit is None
+
+
+def _qos_path(cpu):
+    return f'/sys/devices/system/cpu/cpu{cpu}/power/pm_qos_resume_latency_us'
+
+
+def _writable(path):
+    try:
+        with open(path) as f:
+            v = f.read()
+        with open(path, 'w') as f:
+            f.write(v.strip())
+        return True
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not hasattr(os, 'sched_setaffinity') or
+                    not _writable(_qos_path(max(os.sched_getaffinity(0)))),
+                    reason='needs write access to the per-CPU PM QoS file (root)')
+def test_keep_cpu_awake_holds_the_limit_while_pacing_and_restores_it(sim):
+    cpu = max(os.sched_getaffinity(0))
+    path = _qos_path(cpu)
+    original = open(path).read().strip()
+    try:
+        node, probe = sim(real_time_factor=1.0, cpu_affinity=cpu, keep_cpu_awake=True)
+        probe.wait_for('joint_states', n=10)
+        assert open(path).read().strip() == 'n/a'
+        assert probe.call(SetBool, 'pause', SetBool.Request(data=True)).success
+        end = time.monotonic() + 5
+        while open(path).read().strip() != original and time.monotonic() < end:
+            time.sleep(0.02)
+        assert open(path).read().strip() == original  # paused: given back
+        assert probe.call(SetBool, 'pause', SetBool.Request(data=False)).success
+        end = time.monotonic() + 5
+        while open(path).read().strip() != 'n/a' and time.monotonic() < end:
+            time.sleep(0.02)
+        assert open(path).read().strip() == 'n/a'  # pacing again: held again
+        node.close()
+        assert open(path).read().strip() == original  # shut down: given back
+    finally:
+        with open(path, 'w') as f:
+            f.write(original)

@@ -101,6 +101,14 @@ NODE_PARAMS = (
               'mappings) at start so that code pages are never evicted and faulted back in '
               'mid-period; needs CAP_IPC_LOCK or a large RLIMIT_MEMLOCK (otherwise skipped '
               'with a log message); costs the resident size, about 0.7 GB', live=False),
+    NodeParam('cpu_affinity', -1, '', 'pin the simulation thread (only) to this CPU '
+              'index; -1 leaves placement to the OS scheduler', -1, 1023, live=False),
+    NodeParam('keep_cpu_awake', False, '', 'while pacing in real time, forbid idle states on '
+              'the cpu_affinity CPU (per-CPU PM QoS resume latency n/a; the saved value is '
+              'restored on pause, end and shutdown). Removes the wake-up delay of a halted '
+              '(virtual) CPU at the price of that CPU polling when idle; needs cpu_affinity '
+              '>= 0 and write access to /sys/devices/system/cpu/cpuN/power/'
+              'pm_qos_resume_latency_us (otherwise skipped with a warning)', live=False),
     NodeParam('max_pending_inputs', 1000, '', 'queued inputs (impacts, profile samples, '
               'commands) beyond which new ones are dropped with a warning', 1, 100000,
               live=False),

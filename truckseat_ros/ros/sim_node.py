@@ -73,6 +73,7 @@ from .node_params import (
     validate_node_value,
     validate_rates,
 )
+from .rt_tuning import CpuIdleLimit, pin_current_thread
 from .. import __version__
 from ..core.engine import SimEngine
 from ..core.names import TYRE_NAMES
@@ -176,6 +177,17 @@ class SimNode(Node):
         self._fifo = False
         self._fifo_failed = False
         self._spin_ns = SPIN_NS
+        self._cpu = g('cpu_affinity')
+        self.pinned_cpu: int | None = None
+        self._idle_limit = None
+        if g('keep_cpu_awake'):
+            if self._cpu < 0:
+                self.get_logger().warning(
+                    'keep_cpu_awake = true needs cpu_affinity >= 0 (the CPU to keep awake); '
+                    'not applied')
+            else:
+                self._idle_limit = CpuIdleLimit(self._cpu)
+        self._idle_limit_failed = False
         self._thread = threading.Thread(target=self._run, name='truckseat_sim', daemon=True)
         if autostart:
             self.start()
@@ -517,11 +529,21 @@ class SimNode(Node):
     def _run(self) -> None:
         """Run the simulation thread: pace publish periods on the monotonic clock."""
         _minimal_timer_slack()
+        if self._cpu >= 0:
+            why = pin_current_thread(self._cpu)
+            if why is None:
+                self.pinned_cpu = self._cpu
+                self.get_logger().info(f'simulation thread pinned to CPU {self._cpu}')
+            else:
+                self.get_logger().warning(why + '; the simulation thread is not pinned')
+                self._idle_limit = None  # keeping a CPU awake makes sense only when pinned
         try:
             self._loop()
         except Exception as e:  # noqa: BLE001 - never die silently
             self.get_logger().fatal(f'simulation thread stopped: {e!r}')
             self.done = True
+        finally:
+            self._keep_awake(False)
 
     def start(self) -> None:
         """Start the simulation thread (done by the constructor unless ``autostart=False``)."""
@@ -569,11 +591,25 @@ class SimNode(Node):
                 'runs on the normal scheduler (timing is less precise on a busy machine; '
                 'grant CAP_SYS_NICE or an rtprio limit, or set thread_priority:=0)')
 
+    def _keep_awake(self, on: bool) -> None:
+        """Hold (real-time pacing) or release (paused, flat out, done) the CPU idle limit."""
+        lim = self._idle_limit
+        if lim is None or on == lim.held or (on and self._idle_limit_failed):
+            return
+        why = lim.hold() if on else lim.release()
+        if why is not None:
+            self._idle_limit_failed = True
+            self.get_logger().warning(why)
+        elif on:
+            self.get_logger().info(f'keep_cpu_awake: idle states of CPU {lim.cpu} off while '
+                                   'pacing in real time')
+
     def _loop(self) -> None:
         anchor = None
         slot = 0
         while not self._stop.is_set():
             if self.paused or self.done:
+                self._keep_awake(False)
                 anchor = None
                 self._wake.wait(0.1)
                 self._wake.clear()
@@ -583,6 +619,7 @@ class SimNode(Node):
                 continue
             rtf = self.rtf
             self._realtime_policy(rtf > 0)
+            self._keep_awake(rtf > 0)
             if rtf <= 0:
                 anchor = None
                 end = time.monotonic_ns() + int(AFAP_SLICE * 1e9)
@@ -691,6 +728,8 @@ class SimNode(Node):
             'slips_total': str(self.slips),
             'cpu_percent': f'{100.0 * (cpu - w.cpu) / wall:.1f}',
             'paused': str(self.paused).lower(),
+            'sim_thread_cpu': str(self.pinned_cpu) if self.pinned_cpu is not None else 'any',
+            'cpu_kept_awake': str(self._idle_limit is not None and self._idle_limit.held).lower(),
         }
         timing_level = DiagnosticStatus.OK if w.overruns == 0 else DiagnosticStatus.WARN
         out = self._last_sample.outputs
@@ -808,13 +847,18 @@ class SimNode(Node):
         self._wake.set()
         if self._thread.is_alive() and threading.current_thread() is not self._thread:
             self._thread.join(timeout=5.0)
+        if self._idle_limit is not None and not self._thread.is_alive():
+            why = self._idle_limit.release()  # the thread does it too; idempotent
+            if why is not None:
+                self.get_logger().warning(why)
         ts = self.timing_summary()
         self.get_logger().info(
             f'stopped at t = {self.engine.t:.3f} s: {self.engine.tick} ticks, {ts["wakes"]} '
             f'scheduled wakes, lateness p50 {ts["p50"] * 1e3:.3f} ms, p99 '
             f'{ts["p99"] * 1e3:.3f} ms, max {ts["max"] * 1e3:.3f} ms, overruns '
             f'{ts["overruns"]}, slips {ts["slips"]}, cpu {ts["cpu_s"]:.2f} s over '
-            f'{ts["wall_s"]:.2f} s')
+            f'{ts["wall_s"]:.2f} s' + (f'; simulation thread on CPU {self.pinned_cpu}'
+                                     if self.pinned_cpu is not None else ''))
         if self.recorder is not None and self.context.ok():
             try:
                 self._publish_diagnostics()  # a final report, also into the recording

@@ -1,0 +1,144 @@
+# Copyright 2026 truckseat_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Real-time tuning of one thread: CPU pinning and a per-CPU idle-state (PM QoS) limit.
+
+No rclpy here: the simulation node calls these from its simulation thread, and tests use them
+with a stand-in sysfs tree.
+
+Why: a sleeping thread is woken by a timer interrupt on an idle CPU. On a virtual machine an
+idle vCPU halts and the hypervisor deschedules it, so the wake-up waits for the host to run the
+vCPU again: milliseconds, sometimes tens of them. Pinning the thread to one CPU and limiting
+that CPU's idle-state exit latency to zero (the kernel then only polls when idle) removes that
+path. This is the use the kernel documents for ``power/pm_qos_resume_latency_us``: "pin a
+process to the CPU in question and let it use the sysfs interface to control the resume
+latency constraint for it" (Documentation/admin-guide/pm/cpuidle.rst). The price: that CPU
+never sleeps while the limit is held (it polls at 100 % when idle), so hold it only while
+pacing in real time.
+"""
+
+from __future__ import annotations
+
+import os
+
+#: Where Linux exposes one directory per CPU.
+SYSFS_CPU = '/sys/devices/system/cpu'
+
+#: The per-CPU PM QoS resume-latency limit, relative to a CPU directory.
+QOS_FILE = os.path.join('power', 'pm_qos_resume_latency_us')
+
+#: Value that forbids every idle state but polling ("n/a" is the kernel's word for a zero limit;
+#: a written 0 means "no limit").
+NO_IDLE = 'n/a'
+
+
+def pin_current_thread(cpu: int) -> str | None:
+    """
+    Pin the calling thread (not the process) to one CPU.
+
+    Parameters
+    ----------
+    cpu : int
+        CPU index, one of ``os.sched_getaffinity(0)``.
+
+    Returns
+    -------
+    str or None
+        None on success, otherwise why it was not done (the thread keeps its affinity).
+
+    """
+    if not hasattr(os, 'sched_setaffinity'):
+        return 'CPU affinity is not supported on this platform'
+    allowed = sorted(os.sched_getaffinity(0))
+    if cpu not in allowed:
+        return f'cpu_affinity = {cpu} is not one of the CPUs this process may use {allowed}'
+    try:
+        os.sched_setaffinity(0, {cpu})  # pid 0: the calling thread
+    except OSError as e:
+        return f'cpu_affinity = {cpu} not applied ({e.strerror})'
+    return None
+
+
+class CpuIdleLimit:
+    """
+    Hold one CPU out of its idle states (per-CPU PM QoS resume latency "n/a") and give it back.
+
+    ``hold()`` saves the current limit and writes ``n/a``; ``release()`` writes the saved value
+    back. Both are idempotent, never raise, and return None on success or the reason for a
+    failure. The limit is shared by all user space: whoever holds it should be pinned to the
+    CPU. A process killed with SIGKILL cannot release it; restore it by hand with
+    ``echo 0 > /sys/devices/system/cpu/cpuN/power/pm_qos_resume_latency_us``.
+
+    Parameters
+    ----------
+    cpu : int
+        CPU index.
+    sysfs : str
+        Root of the per-CPU directories (a stand-in tree in tests).
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> root = tempfile.mkdtemp()
+    >>> os.makedirs(os.path.join(root, 'cpu1', 'power'))
+    >>> with open(os.path.join(root, 'cpu1', QOS_FILE), 'w') as f:
+    ...     _ = f.write('0')
+    >>> lim = CpuIdleLimit(1, sysfs=root)
+    >>> lim.hold(), lim.held, open(lim.path).read()
+    (None, True, 'n/a')
+    >>> lim.release(), lim.held, open(lim.path).read()
+    (None, False, '0')
+
+    """
+
+    def __init__(self, cpu: int, sysfs: str = SYSFS_CPU) -> None:
+        self.cpu = int(cpu)
+        self.path = os.path.join(sysfs, f'cpu{self.cpu}', QOS_FILE)
+        self._saved: str | None = None
+
+    @property
+    def held(self) -> bool:
+        """Tell whether this object holds the limit now."""
+        return self._saved is not None
+
+    def _write(self, value: str) -> None:
+        with open(self.path, 'w') as f:
+            f.write(value)
+
+    def hold(self) -> str | None:
+        """Save the CPU's limit and forbid its idle states; return None or why not."""
+        if self._saved is not None:
+            return None
+        try:
+            with open(self.path) as f:
+                saved = f.read().strip()
+            self._write(NO_IDLE)
+        except OSError as e:
+            return (f'keep_cpu_awake: cannot set {self.path} ({e.strerror or e}); the CPU may '
+                    'sleep between periods (run as root or grant write access to that file)')
+        self._saved = saved
+        return None
+
+    def release(self) -> str | None:
+        """Write the saved limit back; return None or why not."""
+        if self._saved is None:
+            return None
+        saved, self._saved = self._saved, None
+        try:
+            self._write(saved)
+        except OSError as e:
+            return (f'keep_cpu_awake: cannot restore {self.path} to {saved!r} ({e.strerror or e})'
+                    f'; restore it by hand: echo {saved} > {self.path}')
+        return None
