@@ -91,6 +91,29 @@ def test_clean_shutdown_on_signals(sig):
     assert 'Traceback' not in out
 
 
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_during_start_up_is_a_clean_stop(sig):
+    # the banner is logged before the memory is locked and the executor is made: a signal
+    # right after it lands while ROS objects are still being created
+    proc = subprocess.Popen([_exe('truckseat-sim')], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        end = time.monotonic() + 60
+        lines = []
+        while time.monotonic() < end:
+            line = proc.stdout.readline()
+            lines.append(line)
+            if 'truckseat_sim 0.' in line or not line:
+                break
+        proc.send_signal(sig)
+        out, _ = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, ''.join(lines) + out
+    assert 'Traceback' not in out and 'fatal' not in out, out
+
+
 @pytest.mark.skipif(shutil.which('colcon') is None and not (SCRIPTS / 'colcon').exists(),
                     reason='colcon is not installed')
 def test_colcon_build_installs_the_ros2_run_executable(tmp_path):

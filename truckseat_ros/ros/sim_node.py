@@ -925,6 +925,8 @@ def main(args=None) -> int:
         gc.freeze()
         if node.get_parameter('lock_memory').value:
             _lock_memory(node.get_logger())
+        if not rclpy.ok():
+            raise ExternalShutdownException()  # Ctrl-C or SIGTERM during start-up
         node.start()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
@@ -935,8 +937,11 @@ def main(args=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except Exception as e:  # noqa: BLE001 - report and exit non-zero
-        print(f'truckseat_sim: fatal: {e}', file=sys.stderr)
-        code = 1
+        if rclpy.ok():
+            print(f'truckseat_sim: fatal: {e}', file=sys.stderr)
+            code = 1
+        # else: a signal shut the context down while ROS objects were being created; that
+        # is a requested stop, not a failure
     finally:
         if node is not None:
             node.close()
