@@ -17,9 +17,12 @@ Benchmark of the sim node: real-time behaviour, as-fast-as-possible speed, impac
 
 Prints figures only (no pass/fail), each side by side with the baseline a ROS developer would
 otherwise write in the same run: an rclpy node with a 1 kHz timer stepping the same core
-once per callback and publishing joint_states every 10th tick.
+once per callback and publishing joint_states every 10th tick. Where this user may write the
+per-CPU PM QoS files (root), the real-time runs are repeated with the simulation thread pinned
+to the last CPU and that CPU kept out of its idle states (``cpu_affinity``,
+``keep_cpu_awake``), and the machine floor (a bare Python sleep loop) is measured both ways.
 
-    python bench/bench_node.py              # 60 s real-time runs (about 4.5 minutes)
+    python bench/bench_node.py              # 60 s real-time runs (about 8 minutes)
     python bench/bench_node.py --seconds 20
 """
 
@@ -78,6 +81,13 @@ BASELINE = textwrap.dedent("""
 FLOOR = textwrap.dedent("""
     import ctypes, os, sys, time
     import numpy as np
+    from truckseat_ros.ros.rt_tuning import CpuIdleLimit, pin_current_thread
+    cpu = int(sys.argv[2])
+    lim = None
+    if cpu >= 0:
+        assert pin_current_thread(cpu) is None
+        lim = CpuIdleLimit(cpu)
+        assert lim.hold() is None
     libc = ctypes.CDLL(None)
     libc.prctl(29, 1, 0, 0, 0)
     locked = libc.mlockall(1) == 0
@@ -97,15 +107,81 @@ FLOOR = textwrap.dedent("""
         while time.monotonic_ns() < deadline:
             pass
         late.append((time.monotonic_ns() - deadline) * 1e-9)
+    if lim is not None:
+        lim.release()
     a = np.array(late)
     print(f'RESULT p50={np.percentile(a, 50):.6f} p99={np.percentile(a, 99):.6f} '
-          f'max={a.max():.6f} fifo={int(fifo)} locked={int(locked)}')
+          f'max={a.max():.6f} overruns={int((a > 0.01).sum())} fifo={int(fifo)} '
+          f'locked={int(locked)}')
 """)
 
 
-def machine_floor(seconds):
+STOLEN = textwrap.dedent("""
+    import os, resource, sys, time
+    cpu = int(sys.argv[2])
+    os.sched_setaffinity(0, {cpu})
+    def switches():
+        r = resource.getrusage(resource.RUSAGE_THREAD)
+        return r.ru_nvcsw + r.ru_nivcsw
+    clock = time.monotonic_ns
+    t0 = prev = clock()
+    end = t0 + int(float(sys.argv[1]) * 1e9)
+    cs = switches()
+    gaps = stolen = 0
+    worst = 0
+    while prev < end:
+        t = clock()
+        if t - prev > 1_000_000:
+            c = switches()
+            if c == cs:  # the guest never switched this thread out: the time went elsewhere
+                gaps += 1
+                stolen += t - prev
+                worst = max(worst, t - prev)
+            cs = c
+            t = clock()
+        prev = t
+    print(f'RESULT gaps={gaps} stolen_ms={stolen / 1e6:.3f} max_ms={worst / 1e6:.3f}')
+""")
+
+
+def stolen_time(seconds, cpu):
+    """
+    Spin on one CPU and report the gaps (> 1 ms) during which the thread was never switched out.
+
+    A running thread that loses time while its own kernel never switched it out lost it to
+    something below the kernel (on a VM: the host preempting the vCPU). No code in a guest can
+    avoid such gaps; they bound any real-time figure the machine can reach.
+    """
+    res = subprocess.run([sys.executable, '-c', STOLEN, str(seconds), str(cpu)],
+                         capture_output=True, text=True, timeout=seconds * 3 + 60)
+    m = re.search(r'RESULT (.*)', res.stdout)
+    if not m:
+        raise RuntimeError(res.stdout + res.stderr)
+    return {k: float(v) for k, v in (kv.split('=') for kv in m.group(1).split())}
+
+
+def tuned_cpu():
+    """
+    Return the CPU for the tuned runs if this machine allows them, else None.
+
+    The tuned runs pin the simulation thread to the last CPU and keep that CPU out of its
+    idle states (``cpu_affinity``, ``keep_cpu_awake``): that needs write access to the CPU's
+    PM QoS file.
+    """
+    from truckseat_ros.ros.rt_tuning import CpuIdleLimit
+
+    cpu = max(os.sched_getaffinity(0))
+    lim = CpuIdleLimit(cpu)
+    if lim.hold() is not None:
+        return None
+    lim.release()
+    return cpu
+
+
+def machine_floor(seconds, cpu=-1):
     """Wake-up lateness of a bare Python loop at 100 Hz (no ROS): this machine's floor."""
-    res = subprocess.run([sys.executable, '-c', FLOOR, str(seconds)], capture_output=True,
+    res = subprocess.run([sys.executable, '-c', FLOOR, str(seconds), str(cpu)],
+                         capture_output=True,
                          text=True, timeout=seconds * 3 + 60)
     m = re.search(r'RESULT (.*)', res.stdout)
     if not m:
@@ -129,8 +205,10 @@ def parse_stop_line(text):
     return {k: float(v) for k, v in zip(keys, m.groups())}
 
 
-def realtime(seconds, record):
+def realtime(seconds, record, cpu=None):
     args = [exe(), '--ros-args', '-p', f'duration:={seconds}']
+    if cpu is not None:
+        args += ['-p', f'cpu_affinity:={cpu}', '-p', 'keep_cpu_awake:=true']
     tmp = None
     if record:
         tmp = tempfile.mkdtemp()
@@ -231,25 +309,43 @@ def main():
     print(f'cpu count {os.cpu_count()}; load average {os.getloadavg()}')
     print(f'\n## Real time, 1 kHz step, 100 Hz publishing, {s:g} s (limits: 0 overruns, '
           'jitter p99 <= 0.5 ms, CPU <= 15 % of one core)')
+    cpu = tuned_cpu()
     rt = realtime(s, record=False)
     rec = realtime(s, record=True)
+    tuned = realtime(s, record=False, cpu=cpu) if cpu is not None else None
+    tuned_rec = realtime(s, record=True, cpu=cpu) if cpu is not None else None
     bl = baseline(s)
-    print(f"{'run':<44} {'overruns':>8} {'p50 [ms]':>9} {'p99 [ms]':>9} {'max [ms]':>9} "
+    fl = machine_floor(s)
+    fl_tuned = machine_floor(s, cpu) if cpu is not None else None
+    print(f"{'run':<52} {'overruns':>8} {'p50 [ms]':>9} {'p99 [ms]':>9} {'max [ms]':>9} "
           f"{'CPU %':>6}")
-    for name, r in (('truckseat-sim', rt), ('truckseat-sim, recording to MCAP', rec)):
-        print(f"{name:<44} {r['overruns']:>8.0f} {r['p50_ms']:>9.3f} {r['p99_ms']:>9.3f} "
+    rows = [('truckseat-sim (defaults)', rt), ('truckseat-sim, recording to MCAP', rec)]
+    if cpu is not None:
+        rows += [(f'truckseat-sim, cpu_affinity {cpu} + keep_cpu_awake', tuned),
+                 ('  the same, recording to MCAP', tuned_rec)]
+    for name, r in rows:
+        print(f"{name:<52} {r['overruns']:>8.0f} {r['p50_ms']:>9.3f} {r['p99_ms']:>9.3f} "
               f"{r['max_ms']:>9.3f} {r['cpu_percent']:>6.1f}")
-    print(f"{'baseline: 1 kHz rclpy timer, one tick each':<44} {'n/a':>8} "
+    print(f"{'baseline: 1 kHz rclpy timer, one tick each':<52} {'n/a':>8} "
           f"{bl['p50'] * 1e3:>9.3f} {bl['p99'] * 1e3:>9.3f} {bl['max'] * 1e3:>9.3f} "
           f"{bl['cpu_percent']:>6.1f}")
+    floors = [('machine floor: bare Python 100 Hz sleep loop', fl)]
+    if fl_tuned is not None:
+        floors.append((f'  the same, pinned to CPU {cpu}, kept awake', fl_tuned))
+    for name, f in floors:
+        print(f"{name:<52} {f['overruns']:>8.0f} {f['p50'] * 1e3:>9.3f} "
+              f"{f['p99'] * 1e3:>9.3f} {f['max'] * 1e3:>9.3f} {'':>6}  (no ROS; SCHED_FIFO "
+              f"{'yes' if f['fifo'] else 'no'}, memory locked {'yes' if f['locked'] else 'no'})")
+    st = stolen_time(s, cpu if cpu is not None else max(os.sched_getaffinity(0)))
+    print(f"time lost below the OS: a thread spinning {s:g} s on one CPU lost {st['gaps']:.0f} "
+          f"gaps > 1 ms ({st['stolen_ms']:.1f} ms, longest {st['max_ms']:.2f} ms) without ever "
+          "being switched out by its kernel (on a VM: the host preempting the vCPU)")
+    if cpu is None:
+        print('tuned runs (cpu_affinity + keep_cpu_awake) skipped: no write access to '
+              '/sys/devices/system/cpu/cpuN/power/pm_qos_resume_latency_us')
     print(f"baseline ticks in {bl['wall']:.1f} s: {bl['ticks']:.0f} (a real-time node would have "
           f"taken {bl['wall'] * 1000:.0f}); its simulation time lags the wall clock by "
           f"{bl['sim_time_lag_s']:.2f} s")
-    fl = machine_floor(s)
-    print(f"{'machine floor: bare Python 100 Hz sleep loop':<44} {'n/a':>8} "
-          f"{fl['p50'] * 1e3:>9.3f} {fl['p99'] * 1e3:>9.3f} {fl['max'] * 1e3:>9.3f} "
-          f"{'':>6}  (no ROS; SCHED_FIFO {'yes' if fl['fifo'] else 'no'}, memory locked "
-          f"{'yes' if fl['locked'] else 'no'})")
     print(f"CPU ratio baseline / truckseat-sim: {bl['cpu_percent'] / rt['cpu_percent']:.1f}x; "
           f"recording adds {rec['cpu_percent'] - rt['cpu_percent']:+.1f} CPU points "
           f"({rec.get('bag_bytes', 0) / 1e6:.1f} MB bag)")
