@@ -339,7 +339,7 @@ def main():
     st = stolen_time(s, cpu if cpu is not None else max(os.sched_getaffinity(0)))
     print(f"time lost below the OS: a thread spinning {s:g} s on one CPU lost {st['gaps']:.0f} "
           f"gaps > 1 ms ({st['stolen_ms']:.1f} ms, longest {st['max_ms']:.2f} ms) without ever "
-          "being switched out by its kernel (on a VM: the host preempting the vCPU)")
+          'being switched out by its kernel (on a VM: the host preempting the vCPU)')
     if cpu is None:
         print('tuned runs (cpu_affinity + keep_cpu_awake) skipped: no write access to '
               '/sys/devices/system/cpu/cpuN/power/pm_qos_resume_latency_us')

@@ -91,8 +91,12 @@ def test_pinning_applies_to_the_calling_thread_only():
 def test_pinning_to_a_cpu_outside_the_process_mask_is_refused_with_the_allowed_set():
     allowed = sorted(os.sched_getaffinity(0))
     result = {}
-    th = threading.Thread(target=lambda: result.update(why=pin_current_thread(1023),
-                                                      mask=os.sched_getaffinity(0)))
+
+    def worker():
+        result['why'] = pin_current_thread(1023)
+        result['mask'] = os.sched_getaffinity(0)
+
+    th = threading.Thread(target=worker)
     th.start()
     th.join()
     assert 'cpu_affinity = 1023' in result['why'] and str(allowed) in result['why']

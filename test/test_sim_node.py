@@ -403,7 +403,7 @@ def test_wall_clock_stamped_input_is_applied_at_the_next_tick(sim):
 
 
 def _thread_cpus(node):
-    """CPUs the simulation thread may run on, read from /proc (a kernel-side view)."""
+    """Return the CPUs the simulation thread may run on, read from /proc (the kernel's view)."""
     tid = node._thread.native_id
     with open(f'/proc/self/task/{tid}/status') as f:
         for line in f:

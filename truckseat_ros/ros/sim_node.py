@@ -852,13 +852,14 @@ class SimNode(Node):
             if why is not None:
                 self.get_logger().warning(why)
         ts = self.timing_summary()
+        pinned = ('' if self.pinned_cpu is None
+                  else f'; simulation thread on CPU {self.pinned_cpu}')
         self.get_logger().info(
             f'stopped at t = {self.engine.t:.3f} s: {self.engine.tick} ticks, {ts["wakes"]} '
             f'scheduled wakes, lateness p50 {ts["p50"] * 1e3:.3f} ms, p99 '
             f'{ts["p99"] * 1e3:.3f} ms, max {ts["max"] * 1e3:.3f} ms, overruns '
             f'{ts["overruns"]}, slips {ts["slips"]}, cpu {ts["cpu_s"]:.2f} s over '
-            f'{ts["wall_s"]:.2f} s' + (f'; simulation thread on CPU {self.pinned_cpu}'
-                                     if self.pinned_cpu is not None else ''))
+            f'{ts["wall_s"]:.2f} s' + pinned)
         if self.recorder is not None and self.context.ok():
             try:
                 self._publish_diagnostics()  # a final report, also into the recording
