@@ -28,7 +28,7 @@ truckseat_sim:
     thread_priority: 10
     # lock the process memory (mlockall, current mappings) at start so that code pages are never evicted and faulted back in mid-period; needs CAP_IPC_LOCK or a large RLIMIT_MEMLOCK (otherwise skipped with a log message); costs the resident size, about 0.7 GB; allowed true or false, read-only
     lock_memory: true
-    # pin the simulation thread (only) to this CPU index; -1 leaves placement to the OS scheduler; allowed [-1, 1023], read-only
+    # pin the simulation thread to this CPU index; the executable also moves the process's other threads (executor, DDS, recorder) to the remaining CPUs; -1 leaves placement to the OS scheduler; allowed [-1, 1023], read-only
     cpu_affinity: -1
     # while pacing in real time, forbid idle states on the cpu_affinity CPU (per-CPU PM QoS resume latency n/a; the saved value is restored on pause, end and shutdown). Removes the wake-up delay of a halted (virtual) CPU at the price of that CPU polling when idle; needs cpu_affinity >= 0 and write access to /sys/devices/system/cpu/cpuN/power/pm_qos_resume_latency_us (otherwise skipped with a warning); allowed true or false, read-only
     keep_cpu_awake: false

@@ -114,6 +114,55 @@ def test_a_signal_during_start_up_is_a_clean_stop(sig):
     assert 'Traceback' not in out and 'fatal' not in out, out
 
 
+def _cpu_list(text):
+    """Parse a kernel CPU list such as '0-2,5' into a set of ints."""
+    cpus = set()
+    for part in text.split(','):
+        lo, _, hi = part.partition('-')
+        cpus.update(range(int(lo), int(hi or lo) + 1))
+    return cpus
+
+
+def _cpu_masks(pid):
+    masks = {}
+    for tid in os.listdir(f'/proc/{pid}/task'):
+        try:
+            with open(f'/proc/{pid}/task/{tid}/status') as f:
+                for line in f:
+                    if line.startswith('Cpus_allowed_list:'):
+                        masks[int(tid)] = _cpu_list(line.split(':', 1)[1].strip())
+        except OSError:
+            pass  # the thread ended meanwhile
+    return masks
+
+
+@pytest.mark.skipif(not hasattr(os, 'sched_getaffinity') or len(os.sched_getaffinity(0)) < 2,
+                    reason='needs Linux and two CPUs')
+def test_cpu_affinity_gives_the_simulation_thread_a_cpu_of_its_own():
+    cpu = max(os.sched_getaffinity(0))
+    proc = subprocess.Popen([_exe('truckseat-sim'), '--ros-args', '-p', f'cpu_affinity:={cpu}'],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        end = time.monotonic() + 60
+        lines = []
+        while time.monotonic() < end:
+            line = proc.stdout.readline()
+            lines.append(line)
+            if 'kept off CPU' in line or not line:
+                break
+        masks = _cpu_masks(proc.pid)
+    finally:
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=30)
+    text = ''.join(lines) + out
+    assert f'simulation thread pinned to CPU {cpu}' in text, text
+    assert 'kept off CPU' in text, text
+    on_cpu = [m for m in masks.values() if cpu in m]
+    assert on_cpu == [{cpu}], masks  # only the simulation thread may run there, and only there
+    assert proc.returncode == 0
+    assert f'simulation thread on CPU {cpu}' in out  # the stop line says where it ran
+
+
 @pytest.mark.skipif(shutil.which('colcon') is None and not (SCRIPTS / 'colcon').exists(),
                     reason='colcon is not installed')
 def test_colcon_build_installs_the_ros2_run_executable(tmp_path):

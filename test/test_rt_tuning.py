@@ -101,3 +101,55 @@ def test_pinning_to_a_cpu_outside_the_process_mask_is_refused_with_the_allowed_s
     th.join()
     assert 'cpu_affinity = 1023' in result['why'] and str(allowed) in result['why']
     assert result['mask'] == set(allowed)
+
+
+KEEP_OFF = """
+import json, os, sys, threading
+from truckseat_ros.ros.rt_tuning import keep_threads_off, pin_current_thread
+cpu = int(sys.argv[1])
+go, ready, tids = threading.Event(), threading.Barrier(3), {}
+
+def worker(name, pin):
+    if pin:
+        pin_current_thread(cpu)
+    tids[name] = threading.get_native_id()
+    ready.wait()
+    go.wait()
+    later = threading.Thread(target=lambda: tids.update(
+        {name + '_later': sorted(os.sched_getaffinity(0))}))
+    later.start()
+    later.join()
+    tids[name + '_mask'] = sorted(os.sched_getaffinity(0))
+
+threads = [threading.Thread(target=worker, args=('sim', True)),
+           threading.Thread(target=worker, args=('other', False))]
+for t in threads:
+    t.start()
+ready.wait()
+moved = keep_threads_off(cpu, {tids['sim']})
+main_mask = sorted(os.sched_getaffinity(0))
+go.set()
+for t in threads:
+    t.join()
+print(json.dumps(dict(moved=moved, main=main_mask, **tids)))
+"""
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason='needs two CPUs')
+def test_other_threads_are_kept_off_the_pinned_cpu_and_so_are_their_children():
+    import json
+    import subprocess
+    import sys
+
+    allowed = sorted(os.sched_getaffinity(0))
+    cpu = allowed[-1]
+    rest = [c for c in allowed if c != cpu]
+    res = subprocess.run([sys.executable, '-c', KEEP_OFF, str(cpu)], capture_output=True,
+                         text=True, timeout=60)
+    assert res.returncode == 0, res.stderr
+    r = json.loads(res.stdout)
+    assert r['moved'] >= 2  # the main thread and 'other' at least
+    assert r['sim_mask'] == [cpu]
+    assert r['other_mask'] == rest and r['main'] == rest
+    assert r['other_later'] == rest  # a thread inherits the mask of the one that starts it
+    assert r['sim_later'] == [cpu]

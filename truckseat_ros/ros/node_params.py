@@ -101,8 +101,10 @@ NODE_PARAMS = (
               'mappings) at start so that code pages are never evicted and faulted back in '
               'mid-period; needs CAP_IPC_LOCK or a large RLIMIT_MEMLOCK (otherwise skipped '
               'with a log message); costs the resident size, about 0.7 GB', live=False),
-    NodeParam('cpu_affinity', -1, '', 'pin the simulation thread (only) to this CPU '
-              'index; -1 leaves placement to the OS scheduler', -1, 1023, live=False),
+    NodeParam('cpu_affinity', -1, '', 'pin the simulation thread to this CPU index; the '
+              "executable also moves the process's other threads (executor, DDS, recorder) "
+              'to the remaining CPUs; -1 leaves placement to the OS scheduler', -1, 1023,
+              live=False),
     NodeParam('keep_cpu_awake', False, '', 'while pacing in real time, forbid idle states on '
               'the cpu_affinity CPU (per-CPU PM QoS resume latency n/a; the saved value is '
               'restored on pause, end and shutdown). Removes the wake-up delay of a halted '

@@ -142,3 +142,51 @@ class CpuIdleLimit:
             return (f'keep_cpu_awake: cannot restore {self.path} to {saved!r} ({e.strerror or e})'
                     f'; restore it by hand: echo {saved} > {self.path}')
         return None
+
+
+def keep_threads_off(cpu: int, keep: set[int]) -> int:
+    """
+    Move this process's threads, except those in ``keep``, onto its other CPUs.
+
+    Threads started later inherit the mask of the thread that starts them, so they stay off
+    ``cpu`` too. Does nothing when ``cpu`` is the only CPU the process may use.
+
+    Parameters
+    ----------
+    cpu : int
+        The CPU to keep for the threads in ``keep``.
+    keep : set of int
+        Native thread ids (``threading.get_native_id()``) that stay where they are.
+
+    Returns
+    -------
+    int
+        How many threads were moved.
+
+    """
+    if not hasattr(os, 'sched_setaffinity') or not os.path.isdir('/proc/self/task'):
+        return 0
+    others = set()
+    for tid in _tids():
+        if tid not in keep:
+            try:
+                others |= os.sched_getaffinity(tid)
+            except OSError:
+                pass
+    others.discard(cpu)
+    if not others:
+        return 0
+    moved = 0
+    for tid in _tids():
+        if tid in keep:
+            continue
+        try:
+            os.sched_setaffinity(tid, others)
+            moved += 1
+        except OSError:
+            pass  # the thread has ended meanwhile
+    return moved
+
+
+def _tids() -> list[int]:
+    return [int(t) for t in os.listdir('/proc/self/task') if t.isdigit()]

@@ -73,7 +73,7 @@ from .node_params import (
     validate_node_value,
     validate_rates,
 )
-from .rt_tuning import CpuIdleLimit, pin_current_thread
+from .rt_tuning import CpuIdleLimit, keep_threads_off, pin_current_thread
 from .. import __version__
 from ..core.engine import SimEngine
 from ..core.names import TYRE_NAMES
@@ -929,6 +929,13 @@ def main(args=None) -> int:
         if not rclpy.ok():
             raise ExternalShutdownException()  # Ctrl-C or SIGTERM during start-up
         node.start()
+        cpu = node.get_parameter('cpu_affinity').value
+        if cpu >= 0 and cpu in os.sched_getaffinity(0):
+            # this process is the node's: keep the executor, DDS and recorder threads off the
+            # simulation thread's CPU (they would hold the GIL when it wakes)
+            moved = keep_threads_off(cpu, {node._thread.native_id})
+            if moved:
+                node.get_logger().info(f'{moved} other threads kept off CPU {cpu}')
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         while rclpy.ok() and not node.done:
