@@ -69,25 +69,37 @@ def test_console_script_accepts_the_parameter_file():
     assert 'rejected' not in res.stderr
 
 
-@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
-def test_clean_shutdown_on_signals(sig):
-    proc = subprocess.Popen([_exe('truckseat-sim')], stdout=subprocess.PIPE,
+def _signal_after(marker, sig, args=(), delay=0.0, during=None):
+    """
+    Start the installed sim, wait for a log line containing ``marker``, then send ``sig``.
+
+    ``during(proc)`` runs between the marker and the signal. Returns (returncode, output).
+    """
+    proc = subprocess.Popen([_exe('truckseat-sim'), *args], stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
+    lines = []
     try:
         end = time.monotonic() + 60
-        lines = []
         while time.monotonic() < end:
             line = proc.stdout.readline()
             lines.append(line)
-            if 'truckseat_sim 0.' in line:
+            if marker in line or not line:
                 break
-        time.sleep(1.0)
+        time.sleep(delay)
+        if during is not None:
+            during(proc)
         proc.send_signal(sig)
         out, _ = proc.communicate(timeout=30)
     finally:
         if proc.poll() is None:
             proc.kill()
-    assert proc.returncode == 0, ''.join(lines) + out
+    return proc.returncode, ''.join(lines) + out
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
+def test_clean_shutdown_on_signals(sig):
+    code, out = _signal_after('truckseat_sim 0.', sig, delay=1.0)
+    assert code == 0, out
     assert 'Traceback' not in out
 
 
@@ -95,22 +107,8 @@ def test_clean_shutdown_on_signals(sig):
 def test_a_signal_during_start_up_is_a_clean_stop(sig):
     # the banner is logged before the memory is locked and the executor is made: a signal
     # right after it lands while ROS objects are still being created
-    proc = subprocess.Popen([_exe('truckseat-sim')], stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
-    try:
-        end = time.monotonic() + 60
-        lines = []
-        while time.monotonic() < end:
-            line = proc.stdout.readline()
-            lines.append(line)
-            if 'truckseat_sim 0.' in line or not line:
-                break
-        proc.send_signal(sig)
-        out, _ = proc.communicate(timeout=30)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 0, ''.join(lines) + out
+    code, out = _signal_after('truckseat_sim 0.', sig)
+    assert code == 0, out
     assert 'Traceback' not in out and 'fatal' not in out, out
 
 
@@ -140,26 +138,14 @@ def _cpu_masks(pid):
                     reason='needs Linux and two CPUs')
 def test_cpu_affinity_gives_the_simulation_thread_a_cpu_of_its_own():
     cpu = max(os.sched_getaffinity(0))
-    proc = subprocess.Popen([_exe('truckseat-sim'), '--ros-args', '-p', f'cpu_affinity:={cpu}'],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    try:
-        end = time.monotonic() + 60
-        lines = []
-        while time.monotonic() < end:
-            line = proc.stdout.readline()
-            lines.append(line)
-            if 'kept off CPU' in line or not line:
-                break
-        masks = _cpu_masks(proc.pid)
-    finally:
-        proc.send_signal(signal.SIGINT)
-        out, _ = proc.communicate(timeout=30)
-    text = ''.join(lines) + out
-    assert f'simulation thread pinned to CPU {cpu}' in text, text
-    assert 'kept off CPU' in text, text
-    on_cpu = [m for m in masks.values() if cpu in m]
-    assert on_cpu == [{cpu}], masks  # only the simulation thread may run there, and only there
-    assert proc.returncode == 0
+    seen = {}
+    code, out = _signal_after('kept off CPU', signal.SIGINT,
+                              args=('--ros-args', '-p', f'cpu_affinity:={cpu}'),
+                              during=lambda proc: seen.update(masks=_cpu_masks(proc.pid)))
+    assert code == 0, out
+    assert f'simulation thread pinned to CPU {cpu}' in out and 'kept off CPU' in out, out
+    on_cpu = [m for m in seen['masks'].values() if cpu in m]
+    assert on_cpu == [{cpu}], seen  # only the simulation thread may run there, and only there
     assert f'simulation thread on CPU {cpu}' in out  # the stop line says where it ran
 
 
