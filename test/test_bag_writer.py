@@ -354,6 +354,66 @@ def test_close_from_signal_handler_during_writes(tmp_path):
         assert reader.message_count == n
 
 
+def test_a_close_just_before_a_write_is_never_reported_as_written(tmp_path):
+    """
+    A signal-handler close() landing between write()'s open check and its in-write flag.
+
+    The race a 1-in-100 run of the signal test above hit: write() returned True for a
+    message the finished file did not hold. Here the close is forced into that window.
+    """
+    import threading
+
+    data = serialize_message(Imu())
+    w = BagWriter(tmp_path / 'race', background=False)
+    cid = w.add_topic('/imu', 'sensor_msgs/msg/Imu')
+    assert w.write(cid, data, 1)
+
+    class CloseFirst(threading.local):
+        armed = True
+
+        def __setattr__(self, key, value):
+            if key == 'in_write' and value and CloseFirst.armed:
+                CloseFirst.armed = False
+                w.close()  # as if SIGALRM's handler ran right here
+            super().__setattr__(key, value)
+
+    w._tls = CloseFirst()
+    with pytest.raises(BagWriteError, match='closed'):
+        w.write(cid, data, 2)
+    with AnyReader([w.path]) as reader:
+        assert reader.message_count == 1
+
+
+@pytest.mark.parametrize('batch', [False, True])
+def test_a_close_just_before_a_background_enqueue_is_never_reported_as_written(tmp_path,
+                                                                               batch):
+    from collections import deque
+
+    data = serialize_message(Imu())
+    w = BagWriter(tmp_path / 'race_bg', background=True)
+    cid = w.add_topic('/imu', 'sensor_msgs/msg/Imu')
+    assert w.write(cid, data, 1)
+
+    class CloseFirst(deque):
+        armed = True
+
+        def append(self, item):
+            if CloseFirst.armed:
+                CloseFirst.armed = False
+                w.close()  # the writer thread drains the queue and finishes the file
+            super().append(item)
+
+    w._queue = CloseFirst(w._queue)
+    with pytest.raises(BagWriteError, match='closed'):
+        if batch:
+            w.write_batch([(cid, 2, data), (cid, 3, data)])
+        else:
+            w.write(cid, data, 2)
+    assert len(w._queue) == 0
+    with AnyReader([w.path]) as reader:
+        assert reader.message_count == 1
+
+
 def test_time_based_flush(tmp_path):
     with BagWriter(tmp_path / 'tf', flush_period_s=0.1) as w:
         cid = w.add_topic('/imu', 'sensor_msgs/msg/Imu')

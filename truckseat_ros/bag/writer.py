@@ -659,12 +659,18 @@ class BagWriter:
             if len(self._queue) >= self._queue_size:
                 self._dropped += 1
                 return False
-            self._queue.append((cid, log_time_ns, pub, data))
+            item = (cid, log_time_ns, pub, data)
+            self._queue.append(item)
+            if self._closed:
+                self._unqueue_after_close(item)
             return True
         tls = self._tls
         tls.in_write = True  # before taking the lock: a signal-handler close() defers
         try:
             with self._lock:
+                # a signal-handler close() may have run between the check above and the flag
+                # (it finished the file): never report a message as written that is not
+                self._check_open()
                 core = self._core
                 core.append(cid, log_time_ns, pub, data)
                 if len(core.buf) >= self.chunk_size or (
@@ -676,6 +682,19 @@ class BagWriter:
         if self._close_requested:
             self.close()
         return True
+
+    def _unqueue_after_close(self, item) -> None:
+        """
+        Take back an item queued while close() ran (a signal handler) and raise.
+
+        If the writer thread drained it before finishing the file, it is written and this
+        returns; otherwise it is removed from the queue and BagWriteError is raised.
+        """
+        for i, queued in enumerate(self._queue):
+            if queued is item:
+                del self._queue[i]
+                self._check_open()
+        return
 
     def _flush_locked(self, force: bool = False) -> None:
         self._core.close_chunk()
@@ -712,7 +731,10 @@ class BagWriter:
         for cid, _, data in items:
             if cid not in self._topic_info or not isinstance(data, bytes):
                 raise KeyError(f'write_batch: unknown channel id {cid!r} or non-bytes data')
-        self._queue.append((_BATCH, list(items)))
+        item = (_BATCH, list(items))
+        self._queue.append(item)
+        if self._closed:
+            self._unqueue_after_close(item)
         if notify:
             self._has_batch.set()
         return True
