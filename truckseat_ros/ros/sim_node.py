@@ -930,7 +930,7 @@ def main(args=None) -> int:
             raise ExternalShutdownException()  # Ctrl-C or SIGTERM during start-up
         node.start()
         cpu = node.get_parameter('cpu_affinity').value
-        if cpu >= 0 and cpu in os.sched_getaffinity(0):
+        if cpu >= 0 and hasattr(os, 'sched_getaffinity') and cpu in os.sched_getaffinity(0):
             # this process is the node's: keep the executor, DDS and recorder threads off the
             # simulation thread's CPU (they would hold the GIL when it wakes)
             moved = keep_threads_off(cpu, {node._thread.native_id})
