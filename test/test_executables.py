@@ -61,6 +61,24 @@ def test_console_script_runs_to_its_duration_and_exits_zero():
     assert 'duration reached at t = 0.500 s' in res.stdout + res.stderr
 
 
+def test_the_real_time_parameter_file_names_only_real_settings():
+    from truckseat_ros.ros.node_params import NODE_PARAM_BY_NAME, validate_node_value
+    import yaml
+
+    doc = yaml.safe_load((ROOT / 'config' / 'realtime.yaml').read_text())
+    values = doc['truckseat_sim']['ros__parameters']
+    assert values['cpu_affinity'] >= 0 and values['keep_cpu_awake'] is True
+    for name, value in values.items():
+        assert name in NODE_PARAM_BY_NAME, name
+        validate_node_value(name, value)  # raises on a wrong type or range
+    res = _run([_exe('truckseat-sim'), '--ros-args', '--params-file',
+                str(ROOT / 'config' / 'realtime.yaml'), '-p', 'duration:=0.2', '-p',
+                'real_time_factor:=0.0'])
+    assert res.returncode == 0, res.stdout + res.stderr
+    if values['cpu_affinity'] in os.sched_getaffinity(0):
+        assert f"pinned to CPU {values['cpu_affinity']}" in res.stdout + res.stderr
+
+
 def test_console_script_accepts_the_parameter_file():
     res = _run([_exe('truckseat-sim'), '--ros-args', '--params-file',
                 str(ROOT / 'config' / 'sim.yaml'), '-p', 'duration:=0.2', '-p',
