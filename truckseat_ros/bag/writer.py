@@ -694,7 +694,6 @@ class BagWriter:
             if queued is item:
                 del self._queue[i]
                 self._check_open()
-        return
 
     def _flush_locked(self, force: bool = False) -> None:
         self._core.close_chunk()

@@ -847,10 +847,6 @@ class SimNode(Node):
         self._wake.set()
         if self._thread.is_alive() and threading.current_thread() is not self._thread:
             self._thread.join(timeout=5.0)
-        if self._idle_limit is not None and not self._thread.is_alive():
-            why = self._idle_limit.release()  # the thread does it too; idempotent
-            if why is not None:
-                self.get_logger().warning(why)
         ts = self.timing_summary()
         pinned = ('' if self.pinned_cpu is None
                   else f'; simulation thread on CPU {self.pinned_cpu}')
