@@ -140,7 +140,7 @@ def _parser() -> argparse.ArgumentParser:
         'Happawana and check the claims of its section 9.',
         epilog='exit codes: 0 ok, 1 internal error, 2 usage, 3 bag directory not found, '
                '5 no usable bag, 6 partial results (some runs missing)')
-    sub = p.add_subparsers(dest='command', metavar='{paper,record,road}')
+    sub = p.add_subparsers(dest='command', metavar='{paper,record,road,sweep,control}')
     paper = sub.add_parser('paper', help='run the study, write fig03.png ... fig30.png, '
                            'report.md and report.json')
     rec = sub.add_parser('record', help="write the bags of every case through the node's "
@@ -171,7 +171,16 @@ def _parser() -> argparse.ArgumentParser:
     road.add_argument('--workers', type=int, default=2, metavar='N',
                       help='worker processes (default 2)')
     road.add_argument('--no-progress', action='store_true', help='no progress bar')
+    for name, module in _modules().items():  # sweep, control: their own modules
+        module.add_arguments(sub.add_parser(name, help=module.HELP))
     return p
+
+
+def _modules() -> dict:
+    """Subcommands kept in modules of their own: ``study_<name>`` (HELP, add_arguments, run)."""
+    from . import study_control, study_sweep
+
+    return {'sweep': study_sweep, 'control': study_control}
 
 
 def runs_from_bags(directory: str | os.PathLike, progress: bool = False
@@ -362,7 +371,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return args
     if args.command is None:
         parser.print_usage(sys.stderr)
-        _err('a subcommand is required (paper, record or road)')
+        _err('a subcommand is required (paper, record, road, sweep or control)')
         return EXIT_USAGE
     t_end = getattr(args, 't_end', 1.0)
     n = round(t_end * 100) if math.isfinite(t_end) else 0
@@ -371,7 +380,9 @@ def main(argv: Sequence[str] | None = None) -> int:
              'publish period)')
         return EXIT_USAGE
     try:
-        return {'paper': _paper, 'record': _record, 'road': _road}[args.command](args)
+        runners = {'paper': _paper, 'record': _record, 'road': _road,
+                   **{name: m.run for name, m in _modules().items()}}
+        return runners[args.command](args)
     except FileExistsError as exc:
         _err(f'{exc} (choose an empty directory)')
         return EXIT_USAGE
