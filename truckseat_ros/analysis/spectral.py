@@ -26,17 +26,28 @@ side share its track. A harmonic road ``z_i = Z_i e^{iωt}`` enters as the input
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 import math
+import os
 
 import numpy as np
 from truckseat_ros.analysis.comfort import weighting_response
 from truckseat_ros.core import _kernels as K
+from truckseat_ros.core._jit import JIT_ENABLED, njit
 from truckseat_ros.core.names import INPUT_SLICES, N_INPUTS, N_STATES, STATE_NAMES
-from truckseat_ros.core.params import Params
+from truckseat_ros.core.params import (
+    FIELD_INDEX,
+    FIELD_NAMES,
+    N_PARAMS,
+    PARAMETER_BY_NAME,
+    ParameterError,
+    Params,
+)
 from truckseat_ros.core.road_surface import (
     class_gd0,
     COHERENCE_MODELS,
     DEFAULT_BAND,
+    LOHE_ZEHELEIN,
     lohe_zehelein,
     N0,
     nearest_class,
@@ -155,4 +166,263 @@ def spectral_response(params: Params | None = None, road_class: str = 'C', gd0: 
     out['floor_a_w'] = math.sqrt(integral(w2 * out['G_floor_acc']))
     out['seat_acc_rms'] = math.sqrt(integral(out['G_seat_acc']))
     out['travel_rms'] = math.sqrt(integral(out['G_seat_travel']))
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Many designs at once: the linear model condensed to the seat mounting point.
+#
+# Per unit harmonic road, the dynamic stiffness D(ω) = K - ω² M + iω C of the five degrees of
+# freedom (q = x_u, x_s, x_h, θ_u, θ_s) has this structure (G of ``_kernels.geometry`` at
+# rest): the suspension couples axle and body bounce (-2 z_s) and roll (-2 S² z_s) but not
+# bounce with roll (its two sides cancel); the tyres load the axle only; the seat, the one
+# element coupling bounce and roll, hangs on the mounting point y = x_s + a1 θ_s. With the
+# complex stiffnesses z = k + iωC, the symmetric input (both tracks 1) and the antisymmetric
+# one (left 1, right -1):
+#
+#   D_uu = 4 z_t + 2 z_s - ω² m_u, D_rr = 2 z_t ((T + A)² + T²) + 2 S² z_s - ω² J_u,
+#   D_hh = z_h - ω² m_h, e = -ω² m_h z_h / D_hh (the seat's apparent stiffness at y),
+#   B_s = 2 z_s - ω² m_s - 4 z_s² / D_uu, B_θ = 2 S² z_s - ω² J_s - 4 S⁴ z_s² / D_rr,
+#   f_s = 8 z_s z_t / D_uu, f_θ = 4 S² z_s z_t (2T + A) / D_rr,
+#   det = B_s B_θ + e (B_θ + a1² B_s), Y_sym = f_s B_θ / det, Y_anti = a1 f_θ B_s / det,
+#
+# and every output is Y times a scalar: floor acc -ω² Y, seat acc -ω² z_h Y / D_hh, seat
+# travel ω² m_h Y / D_hh. With h_L = (H_sym + H_anti) / 2, h_R = (H_sym - H_anti) / 2 the
+# two-track PSD ``|h_L|² + |h_R|² + 2γ Re(h_L h_R*)`` is ``((1 + γ)|H_sym|² + (1 - γ)
+# |H_anti|²) / 2``. Nothing is inverted but scalars: a few dozen flops per design and
+# frequency instead of a 10x10 complex solve.
+
+#: Keys of :func:`spectral_batch` (the (N,) arrays) in the kernel's column order.
+BATCH_KEYS = ('a_w', 'floor_a_w', 'seat_acc_rms', 'travel_rms', 'a_w_m0', 'a_w_m2',
+              'travel_m0', 'travel_m2')
+#: Default frequencies of :func:`spectral_batch` (convergence: docs/spectral.md).
+BATCH_N_FREQ = 500
+_LINEAR_FIELDS = ('k_t', 'C_t', 'k_s', 'C_s', 'k_h', 'C_h', 'm_u', 'm_s', 'm_h', 'J_u', 'J_s',
+                  'S', 'a1', 'T', 'A')
+_COLUMNS = np.array([FIELD_INDEX[n] for n in _LINEAR_FIELDS])
+
+
+@njit
+def _point(w, kt, ct, ks, cs, kh, ch, mu, ms, mh, ju, js, s, a1, t, a):
+    """
+    Return ``|Y_sym|², |Y_anti|², |z_h / D_hh|², |m_h / D_hh|²`` at ``ω = w`` [rad/s].
+
+    Only arithmetic: the same code runs on scalars (compiled) and on broadcast arrays (numpy).
+    """
+    w2 = w * w
+    zt = kt + 1j * w * ct
+    zs = ks + 1j * w * cs
+    zh = kh + 1j * w * ch
+    duu = 4.0 * zt + 2.0 * zs - w2 * mu
+    s2 = s * s
+    drr = 2.0 * zt * ((t + a) ** 2 + t * t) + 2.0 * s2 * zs - w2 * ju
+    dhh = zh - w2 * mh
+    e = -w2 * mh * zh / dhh
+    bs = 2.0 * zs - w2 * ms - 4.0 * zs * zs / duu
+    bt = 2.0 * s2 * zs - w2 * js - 4.0 * s2 * s2 * zs * zs / drr
+    det = bs * bt + e * (bt + a1 * a1 * bs)
+    ys = 8.0 * zs * zt / duu * bt / det
+    ya = a1 * 4.0 * s2 * zs * zt * (2.0 * t + a) / drr * bs / det
+    dh2 = dhh.real ** 2 + dhh.imag ** 2
+    return (ys.real ** 2 + ys.imag ** 2, ya.real ** 2 + ya.imag ** 2,
+            (zh.real ** 2 + zh.imag ** 2) / dh2, mh * mh / dh2)
+
+
+@njit
+def _batch_kernel(lin, w, c, w2k, xk, pexp, out):
+    """
+    Accumulate the six spectral integrals of each row of ``lin``.
+
+    ``lin`` (N, 15): the :data:`_LINEAR_FIELDS`; ``w`` (F,) [rad/s]; ``c`` (F,): quadrature
+    weight times ``Gz / 2``; ``w2k`` (F,): ``|W|²``; ``xk`` (F,): ``2π n / Ω_p`` (coherence
+    ``(1 + (xk b)²)^-pexp``, b = 2T + A; ``pexp`` = 0: independent tracks); ``out`` (N, 6):
+    ``∫ |W|² G_seat``, ``∫ |W|² G_floor``, ``∫ G_seat``, ``∫ G_travel``, ``∫ ω² |W|² G_seat``,
+    ``∫ ω² G_travel`` (df).
+    """
+    for i in range(lin.shape[0]):
+        kt, ct, ks, cs, kh, ch, mu, ms, mh, ju, js, s, a1, t, a = (
+            lin[i, 0], lin[i, 1], lin[i, 2], lin[i, 3], lin[i, 4], lin[i, 5], lin[i, 6],
+            lin[i, 7], lin[i, 8], lin[i, 9], lin[i, 10], lin[i, 11], lin[i, 12], lin[i, 13],
+            lin[i, 14])
+        b = 2.0 * t + a
+        acc = np.zeros(6)
+        for j in range(w.shape[0]):
+            ys2, ya2, hs2, ht2 = _point(w[j], kt, ct, ks, cs, kh, ch, mu, ms, mh, ju, js, s,
+                                        a1, t, a)
+            g = 0.0 if pexp == 0.0 else (1.0 + (xk[j] * b) ** 2) ** -pexp
+            w4 = w[j] ** 4
+            q = c[j] * ((1.0 + g) * ys2 + (1.0 - g) * ya2) * w4  # |Y|² ω⁴ Gz quadrature
+            seat = q * hs2
+            acc[0] += seat * w2k[j]
+            acc[1] += q * w2k[j]
+            acc[2] += seat
+            acc[3] += q * ht2
+            acc[4] += seat * w2k[j] * w[j] * w[j]
+            acc[5] += q * ht2 * w[j] * w[j]
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = acc[0], acc[1], acc[2], acc[3]
+        out[i, 4], out[i, 5] = acc[4], acc[5]
+
+
+def _batch_numpy(lin, w, c, w2k, xk, pexp, out, chunk=2048):
+    """Pure-numpy path of :func:`_batch_kernel` (no numba): broadcast (chunk, F) arrays."""
+    for i0 in range(0, lin.shape[0], chunk):
+        cols = [lin[i0:i0 + chunk, k:k + 1] for k in range(lin.shape[1])]
+        ys2, ya2, hs2, ht2 = _point(w, *cols)
+        g = 0.0 if pexp == 0.0 else (1.0 + (xk * (2.0 * cols[13] + cols[14])) ** 2) ** -pexp
+        q = c * ((1.0 + g) * ys2 + (1.0 - g) * ya2) * w ** 4
+        seat = q * hs2
+        o = out[i0:i0 + chunk]
+        o[:, 0] = (seat * w2k).sum(axis=1)
+        o[:, 1] = (q * w2k).sum(axis=1)
+        o[:, 2] = seat.sum(axis=1)
+        o[:, 3] = (q * ht2).sum(axis=1)
+        o[:, 4] = (seat * w2k * w * w).sum(axis=1)
+        o[:, 5] = (q * ht2 * w * w).sum(axis=1)
+
+
+def _packed_designs(designs) -> np.ndarray:
+    """Return the (N, N_PARAMS) packed parameters, each entry checked against the table."""
+    if isinstance(designs, np.ndarray) or not all(isinstance(d, Params) for d in designs):
+        if not isinstance(designs, np.ndarray):
+            bad = next(i for i, d in enumerate(designs) if not isinstance(d, Params))
+            if not isinstance(designs[bad], (list, tuple, np.ndarray)):
+                raise ParameterError(f'designs[{bad}]', designs[bad],
+                                     f'a Params or a row of {N_PARAMS} packed parameters')
+        P = np.asarray(designs)
+        if P.ndim != 2 or P.shape[0] < 1 or P.shape[1] != N_PARAMS or P.dtype.kind not in 'fiu':
+            raise ParameterError('designs', f'array of shape {P.shape}, dtype {P.dtype}',
+                                 f'a non-empty sequence of Params or a real (N, {N_PARAMS}) '
+                                 'array in Params.as_array() order')
+        P = np.ascontiguousarray(P, dtype=np.float64)
+        for k, name in enumerate(FIELD_NAMES):
+            spec = PARAMETER_BY_NAME[name]
+            col = P[:, k]
+            ok = np.isfinite(col) & (col <= spec.high) & (
+                col > spec.low if spec.low_open else col >= spec.low)
+            if not ok.all():
+                i = int(np.argmin(ok))
+                try:
+                    spec.validate(float(col[i]))
+                except ParameterError as err:
+                    raise ParameterError(f'designs[{i}].{name}', float(col[i]), err.allowed,
+                                         spec.unit) from None
+        return P
+    if len(designs) == 0:
+        raise ParameterError('designs', designs, 'at least one design')
+    return np.stack([d.as_array() for d in designs])
+
+
+def spectral_batch(designs, road_class: str = 'C', gd0: float = 0.0, speed: float = 25.0,
+                   band=DEFAULT_BAND, coherence: str = 'lohe-zehelein',
+                   n_freq: int = BATCH_N_FREQ, weighting=None, workers: int | None = None,
+                   chunk: int = 2048) -> dict:
+    """
+    :func:`spectral_response` for many designs at once: a_w, travel and spectral moments.
+
+    Parameters
+    ----------
+    designs : sequence of Params or array_like (N, N_PARAMS)
+        The designs; an array holds rows packed as ``Params.as_array()`` (order of
+        ``params.FIELD_NAMES``), each entry checked against the parameter table (the error
+        names the design index, the field, the value and the allowed range).
+    road_class, gd0, speed, band, coherence, weighting
+        As in :func:`spectral_response` (shared by every design; the coherence uses each
+        design's own track separation ``2T + A``).
+    n_freq : int
+        Log-spaced frequencies (trapezoid rule in log f), >= 16; default
+        :data:`BATCH_N_FREQ` (convergence in docs/spectral.md).
+    workers : int, optional
+        Threads (default: CPU count); the compiled kernel releases the GIL.
+    chunk : int
+        Designs per thread task.
+
+    Returns
+    -------
+    dict
+        (N,) arrays: ``a_w``, ``floor_a_w`` [m/s²] (weighted), ``seat_acc_rms`` [m/s²],
+        ``travel_rms`` [m]; the moments ``a_w_m0`` = ``∫ |W|² G_seat_acc df`` [m²/s⁴],
+        ``a_w_m2`` = ``∫ (2πf)² |W|² G_seat_acc df`` [m²/s⁶], ``travel_m0`` [m²],
+        ``travel_m2`` [m²/s²] (for :func:`gaussian_estimates`); and ``f`` (F,) [Hz].
+        Each design equals :func:`spectral_response` with the same arguments (to rounding).
+
+    """
+    if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
+        raise ValueError(f'speed = {speed!r} m/s rejected: allowed > 0 and finite')
+    if coherence not in COHERENCE_MODELS:
+        raise RoadInputError('coherence', coherence, 'one of ' + ', '.join(COHERENCE_MODELS))
+    if not (isinstance(n_freq, int) and n_freq >= 16):
+        raise ValueError(f'n_freq = {n_freq!r} rejected: allowed an integer >= 16')
+    if not (0.0 < band[0] < band[1] and math.isfinite(band[1])):
+        raise ValueError(f'band = {band!r} cycle/m rejected: allowed 0 < n1 < n2, finite')
+    if workers is not None and not (isinstance(workers, int) and workers >= 1):
+        raise ValueError(f'workers = {workers!r} rejected: allowed an integer >= 1')
+    if not (isinstance(chunk, int) and chunk >= 1):
+        raise ValueError(f'chunk = {chunk!r} rejected: allowed an integer >= 1')
+    P = _packed_designs(designs)
+    g = float(gd0) if gd0 else class_gd0(road_class)
+    if not (math.isfinite(g) and g > 0):
+        raise RoadInputError('road_gd0', gd0, '> 0 m³ (or a road_class)')
+    cls = road_class or nearest_class(g)
+    n = np.geomspace(band[0], band[1], n_freq)
+    f = speed * n
+    Gz = g * (n / N0) ** -2.0 / speed
+    logf = np.log(f)
+    dl = np.diff(logf)
+    quad = f * (np.concatenate(([0.0], dl)) + np.concatenate((dl, [0.0]))) / 2.0
+    W = _wk(f) if weighting is None else weighting(f)
+    w2k = np.abs(np.asarray(W)) ** 2 * np.ones_like(f)
+    omega_p, pexp = LOHE_ZEHELEIN.get(cls, LOHE_ZEHELEIN['E'])
+    pexp = float(pexp) if coherence == 'lohe-zehelein' else 0.0
+    args = (2.0 * math.pi * f, quad * Gz / 2.0, w2k, 2.0 * math.pi * n / omega_p, pexp)
+    lin = np.ascontiguousarray(P[:, _COLUMNS])
+    sums = np.zeros((lin.shape[0], 6))
+    run = _batch_kernel if JIT_ENABLED else _batch_numpy
+    spans = [(i, min(i + chunk, len(lin))) for i in range(0, len(lin), chunk)]
+    workers = min(workers or os.cpu_count() or 1, len(spans))
+    if workers == 1:
+        for i0, i1 in spans:
+            run(lin[i0:i1], *args, sums[i0:i1])
+    else:
+        with ThreadPoolExecutor(workers) as pool:
+            list(pool.map(lambda s: run(lin[s[0]:s[1]], *args, sums[s[0]:s[1]]), spans))
+    m = dict(zip(('aw2', 'fl2', 'sa2', 'tr2', 'aw_m2', 'tr_m2'), sums.T))
+    return {'a_w': np.sqrt(m['aw2']), 'floor_a_w': np.sqrt(m['fl2']),
+            'seat_acc_rms': np.sqrt(m['sa2']), 'travel_rms': np.sqrt(m['tr2']),
+            'a_w_m0': m['aw2'], 'a_w_m2': m['aw_m2'], 'travel_m0': m['tr2'],
+            'travel_m2': m['tr_m2'], 'f': f}
+
+
+def gaussian_estimates(result: dict, duration: float) -> dict:
+    """
+    Return expected peaks and VDV over ``duration`` from :func:`spectral_batch` moments.
+
+    Assumptions: the response is a stationary, zero-mean Gaussian process (linear model,
+    Gaussian road) observed for ``duration`` [s] much longer than its correlation time.
+
+    * Expected largest value (Rice; Cartwright & Longuet-Higgins, leading term for many
+      cycles): ``σ sqrt(2 ln(ν0 T))`` with ``σ = sqrt(m0)`` and the zero up-crossing rate
+      ``ν0 = sqrt(m2 / m0) / (2π)``; one-sided (the largest positive excursion; the largest
+      |x| is about ``σ sqrt(2 ln(2 ν0 T))``), NaN where ``ν0 T <= 1`` (too few cycles for it).
+    * VDV of the Wk-weighted seat acceleration: ``(∫ a⁴ dt)^(1/4) = (3 T)^(1/4) a_w`` (the
+      fourth moment of a Gaussian is ``3 σ⁴``), no crest-factor effects.
+
+    Returns
+    -------
+    dict
+        (N,) arrays ``a_w_peak`` [m/s²] (Wk-weighted seat acceleration), ``travel_peak`` [m],
+        ``vdv`` [m/s^1.75], ``a_w_nu0`` and ``travel_nu0`` [Hz].
+
+    """
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+        raise ValueError(f'duration = {duration!r} s rejected: allowed > 0 and finite')
+    out = {}
+    for name, key in (('a_w', 'a_w'), ('travel', 'travel')):
+        m0, m2 = np.asarray(result[key + '_m0']), np.asarray(result[key + '_m2'])
+        with np.errstate(divide='ignore', invalid='ignore'):
+            nu0 = np.sqrt(m2 / m0) / (2.0 * math.pi)
+            cycles = nu0 * duration
+            peak = np.where(cycles > 1.0, np.sqrt(m0 * 2.0 * np.log(np.maximum(cycles, 1.0))),
+                            np.nan)
+        out[name + '_peak'], out[name + '_nu0'] = peak, nu0
+    out['vdv'] = (3.0 * duration) ** 0.25 * np.asarray(result['a_w'])
     return out
