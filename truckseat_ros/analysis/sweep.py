@@ -1,0 +1,796 @@
+# Copyright 2026 truckseat_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Seat design sweeps: sampling, batched scoring, Dask scale-out, resumable Parquet, Pareto fronts.
+
+The designs are a grid or a Latin hypercube (:class:`scipy.stats.qmc.LatinHypercube`) over
+model parameters of the table (:data:`~truckseat_ros.core.params.PARAMETER_BY_NAME`), every
+other parameter at the paper's value. They are cut into batches; one batch is one task
+(:func:`evaluate_batch`): :func:`~truckseat_ros.core.batch.simulate_batch` (or the spectral
+method) and the ISO 2631-1 scores of :mod:`.comfort`, named as :mod:`.report` names them. The
+batches run in-process or on a Dask cluster (``distributed`` is imported only then); every
+finished batch is written atomically to ``OUT/batches/<hash>.parquet``, so an interrupted
+sweep keeps them and ``resume=True`` computes only the missing ones. Settings, scores and
+measured cost: ``docs/sweep.md``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+import dataclasses
+from dataclasses import dataclass, field
+import functools
+import hashlib
+import inspect
+import json
+import math
+import os
+from pathlib import Path
+import time
+from typing import Any
+
+import numpy as np
+from truckseat_ros.core.params import FIELD_NAMES, PARAMETER_BY_NAME, ParameterError, Params
+from truckseat_ros.core.road_surface import ISO_CLASSES
+
+__all__ = [
+    'DEFAULT_TRAVEL', 'SCALES', 'SCENARIOS', 'SPECTRAL_SCORES', 'SweepParam', 'SweepResult',
+    'Scenario', 'TIME_SCORES', 'batch_key', 'evaluate_batch', 'grid_designs', 'lhs_designs',
+    'pareto_front', 'parse_param', 'run_sweep', 'sample_designs', 'sweep_figures',
+    'render_summary', 'travel_score', 'warm_up', 'write_outputs',
+]
+
+SCENARIOS = ('impact', 'road')
+SAMPLERS = ('grid', 'lhs')
+SCALES = ('lin', 'log')
+METHODS = ('time', 'spectral')
+MODELS = ('nonlinear', 'linear')
+#: Daily exposure of A(8) [s].
+EXPOSURE_S = 8 * 3600.0
+#: MTVV running r.m.s.: the report's method for records (ISO 2631-1 eq. 2, 1 s window).
+MTVV_METHOD = 'linear'
+MTVV_TAU_S = 1.0
+#: Scores of the time-domain method: (column, unit, meaning), named as in the analysis report.
+TIME_SCORES = (
+    ('seat_acc_a_w_m_s2', 'm/s²', 'ISO 2631-1 Wk-weighted r.m.s. a_w'),
+    ('seat_acc_vdv_m_s1_75', 'm/s^1.75', 'vibration dose value of the record'),
+    ('seat_acc_mtvv_m_s2', 'm/s²', 'maximum transient vibration value (linear, τ = 1 s)'),
+    ('seat_acc_a8_m_s2', 'm/s²', 'daily exposure A(8) for 8 h'),
+    ('seat_value', '1', 'SEAT = a_w seat / a_w floor (ISO 10326-1)'),
+    ('floor_acc_a_w_m_s2', 'm/s²', 'Wk-weighted r.m.s. at the seat mounting point'),
+    ('seat_acc_rms_m_s2', 'm/s²', "r.m.s. of x_h'' (unweighted)"),
+    ('seat_acc_peak_m_s2', 'm/s²', "peak |x_h''| (unweighted)"),
+    ('seat_acc_crest_factor', '1', 'crest factor max|a_w| / a_w'),
+    ('seat_travel_peak_m', 'm', 'peak |d_h|, seat spring deflection'),
+    ('seat_travel_rms_m', 'm', 'r.m.s. of d_h'),
+    ('seat_travel_excursion_m', 'm', 'impact: largest |d_h - d_h(0)| (NaN on the road)'),
+    ('seat_force_peak_n', 'N', 'peak |F_h|, seat spring + damper force'),
+)
+#: Scores of the spectral method (linear model, stationary road): exact r.m.s. values, and
+#: the ``_gauss`` estimates of a stationary Gaussian response over the scored duration T.
+SPECTRAL_SCORES = (
+    ('seat_acc_a_w_m_s2', 'm/s²', 'ISO 2631-1 Wk-weighted r.m.s. a_w (exact)'),
+    ('seat_acc_a8_m_s2', 'm/s²', 'daily exposure A(8) for 8 h'),
+    ('seat_value', '1', 'SEAT = a_w seat / a_w floor'),
+    ('floor_acc_a_w_m_s2', 'm/s²', 'Wk-weighted r.m.s. at the seat mounting point'),
+    ('seat_acc_rms_m_s2', 'm/s²', "r.m.s. of x_h'' (unweighted)"),
+    ('seat_travel_rms_m', 'm', 'r.m.s. of d_h'),
+    ('seat_acc_vdv_gauss_m_s1_75', 'm/s^1.75', 'Gaussian VDV estimate (3 T)^¼ a_w'),
+    ('seat_travel_peak_gauss_m', 'm', "Gaussian expected peak σ √(2 ln(ν0 T)) (Rice's ν0)"),
+)
+#: Travel score of the Pareto front and the travel limit, per (scenario, method).
+DEFAULT_TRAVEL = {('impact', 'time'): 'seat_travel_excursion_m',
+                  ('road', 'time'): 'seat_travel_peak_m',
+                  ('road', 'spectral'): 'seat_travel_peak_gauss_m'}
+#: Batch sizing: a task should take at least this long (scheduling overhead stays small).
+TARGET_TASK_S = 2.0
+MIN_BATCH = 8
+#: Estimated cost per design and second of horizon [s] (2-core machine, one thread).
+COST_PER_S = {'radau': 2e-4, 'fixed': 8e-3, 'spectral': 1e-4}
+SCHEMA = 'truckseat_ros.analysis.sweep/1'
+
+
+# ------------------------------------------------------------------------------ the space
+@dataclass(frozen=True)
+class SweepParam:
+    """One swept model parameter: ``name`` over ``[lo, hi]``, ``'lin'`` or ``'log'`` spaced."""
+
+    name: str
+    lo: float
+    hi: float
+    scale: str = 'lin'
+
+    def __post_init__(self):
+        spec = PARAMETER_BY_NAME.get(self.name)
+        if spec is None or not spec.model:
+            raise ParameterError('--param', self.name, 'a model parameter of the table ('
+                                 + ', '.join(FIELD_NAMES) + ')')
+        lo, hi = spec.validate(self.lo), spec.validate(self.hi)
+        if self.scale not in SCALES:
+            raise ParameterError(f'--param {self.name} scale', self.scale,
+                                 'one of ' + ', '.join(SCALES))
+        if not lo < hi:
+            raise ParameterError(f'--param {self.name} high', self.hi,
+                                 f'> low = {lo:g} {spec.unit} and in {spec.allowed()}')
+        if self.scale == 'log' and lo <= 0:
+            raise ParameterError(f'--param {self.name} low', self.lo,
+                                 f'> 0 {spec.unit} for log spacing (allowed {spec.allowed()})')
+        object.__setattr__(self, 'lo', lo)
+        object.__setattr__(self, 'hi', hi)
+
+    def from_unit(self, u: np.ndarray) -> np.ndarray:
+        """Map ``u`` in [0, 1] to the range (linearly, or linearly in log)."""
+        if self.scale == 'log':
+            return np.exp(np.log(self.lo) + u * (np.log(self.hi) - np.log(self.lo)))
+        return self.lo + u * (self.hi - self.lo)
+
+    def levels(self, k: int) -> np.ndarray:
+        """Return ``k`` grid levels from ``lo`` to ``hi`` (both included; k = 1: the centre)."""
+        return self.from_unit(np.linspace(0.0, 1.0, k) if k > 1 else np.array([0.5]))
+
+
+def parse_param(text: str) -> SweepParam:
+    """Parse ``NAME=LO:HI[:log|lin]`` (``k_h=500:20000:log``); ParameterError if invalid."""
+    name, sep, rng = str(text).partition('=')
+    parts = rng.split(':')
+    if not sep or len(parts) not in (2, 3):
+        raise ParameterError('--param', text, 'NAME=LO:HI[:log|lin], e.g. k_h=500:20000:log')
+    scale = parts[2].strip().lower() if len(parts) == 3 else 'lin'
+    vals = []
+    for what, s in zip(('low', 'high'), parts[:2]):
+        try:
+            vals.append(float(s))
+        except ValueError:
+            spec = PARAMETER_BY_NAME.get(name.strip())
+            raise ParameterError(f'--param {name.strip()} {what}', s, spec.allowed() if spec
+                                 else 'a number') from None
+    return SweepParam(name.strip(), vals[0], vals[1], scale)
+
+
+def _check_space(space: Sequence[SweepParam]) -> tuple[SweepParam, ...]:
+    space = tuple(space)
+    if not space:
+        raise ParameterError('--param', '', 'at least one NAME=LO:HI[:log|lin]')
+    names = [p.name for p in space]
+    for n in names:
+        if names.count(n) > 1:
+            raise ParameterError('--param', n, 'each parameter swept once')
+    return space
+
+
+def grid_levels(n_params: int, designs: int) -> int:
+    """Levels per parameter of a grid of at most ``designs`` points: ⌊designs^(1/P)⌋, >= 1."""
+    k = max(1, int(math.floor(designs ** (1.0 / n_params) + 1e-9)))
+    while (k + 1) ** n_params <= designs:
+        k += 1
+    return k
+
+
+def grid_designs(space: Sequence[SweepParam], designs: int) -> np.ndarray:
+    """Return the full grid (k^P, P), k = :func:`grid_levels`; the last parameter fastest."""
+    space = _check_space(space)
+    k = grid_levels(len(space), designs)
+    mesh = np.meshgrid(*[p.levels(k) for p in space], indexing='ij')
+    return np.stack([m.ravel() for m in mesh], axis=1)
+
+
+def lhs_designs(space: Sequence[SweepParam], designs: int, seed: int = 0) -> np.ndarray:
+    """Return ``designs`` Latin-hypercube points (N, P): scipy's LatinHypercube, ``seed``."""
+    from scipy.stats import qmc
+
+    space = _check_space(space)
+    u = qmc.LatinHypercube(d=len(space), rng=np.random.default_rng(seed)).random(designs)
+    return np.stack([p.from_unit(u[:, j]) for j, p in enumerate(space)], axis=1)
+
+
+def sample_designs(space: Sequence[SweepParam], sampler: str = 'lhs', designs: int = 64,
+                   seed: int = 0) -> np.ndarray:
+    """Return the designs (N, P) of ``sampler`` 'grid' or 'lhs'."""
+    if sampler not in SAMPLERS:
+        raise ParameterError('--sampler', sampler, 'one of ' + ', '.join(SAMPLERS))
+    if isinstance(designs, bool) or not isinstance(designs, (int, np.integer)) or designs < 1:
+        raise ParameterError('--designs', designs, 'an integer >= 1')
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ParameterError('--seed', seed, 'an integer >= 0')
+    if sampler == 'grid':
+        return grid_designs(space, int(designs))
+    return lhs_designs(space, int(designs), int(seed))
+
+
+# ------------------------------------------------------------------------------ the scenario
+@dataclass(frozen=True)
+class Scenario:
+    """
+    What every design is scored on.
+
+    ``kind`` 'impact' (the paper's initial state, ``duration`` s) or 'road' (ISO 8608
+    ``road_class`` at ``speed`` m/s from rest, ``duration`` s per seed, road seeds
+    0 .. ``seeds`` - 1, the same road per seed for every design, built with the paper's
+    track geometry; the first ``settle`` s are not scored; scores are means over the seeds).
+    ``model`` 'nonlinear' or 'linear'; ``method`` 'time' (simulate_batch) or 'spectral'
+    (linear model, road only); ``dt`` the tick and sample interval [s].
+    """
+
+    kind: str = 'impact'
+    duration: float = 10.0
+    road_class: str = 'C'
+    speed: float = 25.0
+    seeds: int = 3
+    model: str = 'nonlinear'
+    method: str = 'time'
+    settle: float = 0.0
+    dt: float = 1e-3
+
+    def __post_init__(self):
+        def bad(name, value, allowed):
+            raise ParameterError(name, value, allowed)
+
+        if self.kind not in SCENARIOS:
+            bad('--scenario', self.kind, 'one of ' + ', '.join(SCENARIOS))
+        if self.model not in MODELS:
+            bad('--model', self.model, 'one of ' + ', '.join(MODELS))
+        if self.method not in METHODS:
+            bad('--method', self.method, 'one of ' + ', '.join(METHODS))
+        if self.method == 'spectral' and (self.model != 'linear' or self.kind != 'road'):
+            bad('--method', self.method, "'spectral' only with --model linear and --scenario "
+                f'road (got --model {self.model} --scenario {self.kind}); use --method time')
+        if not (isinstance(self.dt, float) and 1e-5 <= self.dt <= 0.01):
+            bad('dt', self.dt, '[1e-05, 0.01] s')
+        for name, v in (('--duration', self.duration), ('--settle', self.settle)):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                bad(name, v, 'a finite number of seconds')
+            n = v / self.dt
+            if abs(n - round(n)) > 1e-6:
+                bad(name, v, f'a multiple of the tick {self.dt:g} s')
+        if not self.settle >= 0:
+            bad('--settle', self.settle, '>= 0 s')
+        if not self.duration >= self.settle + MTVV_TAU_S:
+            bad('--duration', self.duration, f'>= settle + {MTVV_TAU_S:g} s = '
+                f'{self.settle + MTVV_TAU_S:g} s (MTVV needs a {MTVV_TAU_S:g} s window)')
+        if self.kind == 'road':
+            if self.road_class not in ISO_CLASSES:
+                bad('--road-class', self.road_class, 'one of ' + ', '.join(ISO_CLASSES))
+            if not (isinstance(self.speed, (int, float)) and 0 < self.speed <= 100):
+                bad('--speed', self.speed, '(0, 100] m/s')
+            if isinstance(self.seeds, bool) or not isinstance(self.seeds, int) or not (
+                    1 <= self.seeds <= 1000):
+                bad('--seeds', self.seeds, 'an integer in [1, 1000]')
+
+    @property
+    def scored_s(self) -> float:
+        """Scored duration T of each record [s]."""
+        return self.duration - self.settle
+
+    @property
+    def integrator(self) -> str:
+        """``'spectral'``, or the simulate_batch method: 'radau' (impact, if offered), 'fixed'."""
+        if self.method == 'spectral':
+            return 'spectral'
+        if self.kind == 'impact' and _batch_has_method():
+            return 'radau'
+        return 'fixed'
+
+    def scores(self) -> tuple:
+        """Return the score table of this scenario's method."""
+        return SPECTRAL_SCORES if self.method == 'spectral' else TIME_SCORES
+
+    def as_dict(self) -> dict:
+        """Every setting, plus the integrator (part of each batch's hash)."""
+        d = dataclasses.asdict(self)
+        if self.kind == 'impact':
+            for k in ('road_class', 'speed', 'seeds'):
+                d.pop(k)
+        return {**d, 'integrator': self.integrator}
+
+    def cost_per_design(self) -> float:
+        """Estimated seconds per design on one core (for batch sizing)."""
+        seeds = self.seeds if self.kind == 'road' and self.method == 'time' else 1
+        return COST_PER_S[self.integrator] * self.duration * seeds
+
+
+@functools.cache
+def _batch_has_method() -> bool:
+    from truckseat_ros.core.batch import simulate_batch
+
+    return 'method' in inspect.signature(simulate_batch).parameters
+
+
+@functools.lru_cache(maxsize=8)
+def _road(road_class: str, seed: int):
+    from truckseat_ros.core.road_surface import make_road
+
+    return make_road(road_class, seed=seed)
+
+
+# ------------------------------------------------------------------------------ scoring
+def _nan_scores(keys, n) -> dict:
+    return {k: np.full(n, np.nan) for k in keys}
+
+
+def _time_scores(t, seat, floor, travel, force, ok, sc: Scenario) -> dict:
+    """Scores (B,) of the series (B, T) of one record each, by the comfort functions."""
+    from scipy.signal import sosfilt
+
+    from . import comfort
+
+    fs = 1.0 / sc.dt
+    keep = t >= sc.settle - 0.5 * sc.dt
+    n = len(ok)
+    out = _nan_scores([k for k, _u, _d in TIME_SCORES], n)
+    good = np.asarray(ok, bool) & np.all(np.isfinite(seat), axis=1) & np.all(
+        np.isfinite(floor), axis=1)
+    if not good.any():
+        return out
+    s, f, d, fh = (a[good][:, keep] for a in (seat, floor, travel, force))
+    sos = comfort.weighting_sos('Wk', fs)  # the comfort module's filter, over every design
+    sw, fw = sosfilt(sos, s, axis=1), sosfilt(sos, f, axis=1)
+    rows = {k: [] for k in ('seat_acc_a_w_m_s2', 'seat_acc_vdv_m_s1_75', 'seat_acc_mtvv_m_s2',
+                            'floor_acc_a_w_m_s2', 'seat_acc_crest_factor')}
+    for i in range(len(s)):
+        rows['seat_acc_a_w_m_s2'].append(comfort.weighted_rms(sw[i], fs))
+        rows['seat_acc_vdv_m_s1_75'].append(comfort.vdv(sw[i], fs))
+        rows['seat_acc_mtvv_m_s2'].append(comfort.mtvv(sw[i], fs, tau=MTVV_TAU_S,
+                                                       method=MTVV_METHOD))
+        rows['floor_acc_a_w_m_s2'].append(comfort.weighted_rms(fw[i], fs))
+        rows['seat_acc_crest_factor'].append(comfort.crest_factor(sw[i], fs))
+    vals = {k: np.array(v) for k, v in rows.items()}
+    a_w, floor_aw = vals['seat_acc_a_w_m_s2'], vals['floor_acc_a_w_m_s2']
+    vals['seat_acc_a8_m_s2'] = np.array([comfort.daily_exposure(a, EXPOSURE_S) for a in a_w])
+    with np.errstate(divide='ignore', invalid='ignore'):
+        vals['seat_value'] = np.where(floor_aw > 0, a_w / floor_aw, np.nan)  # seat_value 'rms'
+    vals['seat_acc_rms_m_s2'] = np.sqrt(np.mean(s * s, axis=1))
+    vals['seat_acc_peak_m_s2'] = np.max(np.abs(s), axis=1)
+    vals['seat_travel_peak_m'] = np.max(np.abs(d), axis=1)
+    vals['seat_travel_rms_m'] = np.sqrt(np.mean(d * d, axis=1))
+    vals['seat_force_peak_n'] = np.max(np.abs(fh), axis=1)
+    if sc.kind == 'impact':
+        vals['seat_travel_excursion_m'] = np.max(np.abs(d - travel[good][:, :1]), axis=1)
+    for k, v in vals.items():
+        out[k][good] = v
+    return out
+
+
+def _seat_force(res, params, sc: Scenario) -> np.ndarray:
+    """Seat spring + damper force (B, T): the batch's own series, else from its states."""
+    force = getattr(res, 'seat_force', None)
+    if force is not None:
+        return force
+    from .runs import derived_series
+
+    return np.stack([derived_series(res.x[i], p, sc.model)['seat_force']
+                     for i, p in enumerate(params)])
+
+
+def _simulate(params: list, sc: Scenario, threads, seed: int | None):
+    from truckseat_ros.core.batch import BatchResult, simulate_batch
+
+    force_from_batch = 'seat_force' in BatchResult.__dataclass_fields__
+    kw: dict[str, Any] = {'t_end': sc.duration, 'model': sc.model, 'dt': sc.dt,
+                          'workers': threads,
+                          'store': 'series' if force_from_batch else 'states'}
+    if _batch_has_method():
+        kw['method'] = sc.integrator
+    if seed is not None:
+        kw.update(x0=np.zeros(10), road=_road(sc.road_class, seed), speed=float(sc.speed))
+    return simulate_batch(params, **kw)
+
+
+def _spectral_scores(params: list, sc: Scenario) -> dict:
+    """Spectral scores (B,): ``spectral_batch`` when the module has it, else a loop."""
+    from . import comfort, spectral
+
+    T = sc.scored_s
+    if hasattr(spectral, 'spectral_batch'):
+        r = spectral.spectral_batch(params, road_class=sc.road_class, speed=float(sc.speed))
+        a_w, floor_aw = np.asarray(r['a_w'], float), np.asarray(r['floor_a_w'], float)
+        acc_rms, trav = np.asarray(r['seat_acc_rms'], float), np.asarray(r['travel_rms'], float)
+        m0 = np.asarray(r.get('travel_m0', trav ** 2), float)
+        m2 = np.asarray(r.get('travel_m2', np.full(len(params), np.nan)), float)
+    else:
+        a_w, floor_aw, acc_rms, trav, m0, m2 = (np.empty(len(params)) for _ in range(6))
+        for i, p in enumerate(params):
+            r = spectral.spectral_response(p, road_class=sc.road_class, speed=float(sc.speed))
+            a_w[i], floor_aw[i], acc_rms[i], trav[i] = (
+                r[k] for k in ('a_w', 'floor_a_w', 'seat_acc_rms', 'travel_rms'))
+            f, g = r['f'], r['G_seat_travel']
+            m0[i] = np.trapezoid(g * f, np.log(f))
+            m2[i] = np.trapezoid((2 * np.pi * f) ** 2 * g * f, np.log(f))
+    with np.errstate(divide='ignore', invalid='ignore'):
+        nu0 = np.sqrt(m2 / m0) / (2 * np.pi)
+        peak = trav * np.sqrt(2.0 * np.log(np.maximum(nu0 * T, 1.0)))
+        seat = np.where(floor_aw > 0, a_w / floor_aw, np.nan)
+    return {
+        'seat_acc_a_w_m_s2': a_w,
+        'seat_acc_a8_m_s2': np.array([comfort.daily_exposure(a, EXPOSURE_S) for a in a_w]),
+        'seat_value': seat, 'floor_acc_a_w_m_s2': floor_aw, 'seat_acc_rms_m_s2': acc_rms,
+        'seat_travel_rms_m': trav, 'seat_acc_vdv_gauss_m_s1_75': (3.0 * T) ** 0.25 * a_w,
+        'seat_travel_peak_gauss_m': peak}
+
+
+def evaluate_batch(index: Sequence[int], rows: np.ndarray, names: Sequence[str],
+                   scenario: Scenario, threads: int | None = None):
+    """
+    Score one batch of designs; return its DataFrame (one row per design).
+
+    Columns: ``design``, every swept parameter, every score of the scenario's method, ``ok``
+    (every record integrated and finite). ``threads``: simulate_batch's threads (default:
+    every CPU; 1 on a Dask worker).
+    """
+    import pandas as pd
+
+    rows = np.atleast_2d(np.asarray(rows, dtype=np.float64))
+    base = Params()
+    params = [base.replace(**dict(zip(names, map(float, r)))) for r in rows]
+    keys = [k for k, _u, _d in scenario.scores()]
+    if scenario.method == 'spectral':
+        sc = _spectral_scores(params, scenario)
+        ok = np.all([np.isfinite(sc[k]) for k in ('seat_acc_a_w_m_s2', 'seat_travel_rms_m')],
+                    axis=0)
+    else:
+        seeds = range(scenario.seeds) if scenario.kind == 'road' else [None]
+        acc = []
+        ok = np.ones(len(params), bool)
+        for seed in seeds:
+            res = _simulate(params, scenario, threads, seed)
+            acc.append(_time_scores(res.t, res.seat_acc, res.floor_acc, res.seat_travel,
+                                    _seat_force(res, params, scenario), res.ok, scenario))
+            ok &= np.asarray(res.ok, bool)
+        sc = {k: np.mean([a[k] for a in acc], axis=0) for k in keys}  # mean over seeds
+        ok &= np.isfinite(sc['seat_acc_a_w_m_s2'])
+    frame = {'design': np.asarray(index, dtype=np.int64)}
+    frame.update({n: rows[:, j] for j, n in enumerate(names)})
+    frame.update({k: np.asarray(sc[k], float) for k in keys})
+    frame['ok'] = ok
+    return pd.DataFrame(frame)
+
+
+def warm_up(scenario: Scenario) -> float:
+    """Compile (or load from numba's cache) every kernel of a batch; return the seconds."""
+    t0 = time.perf_counter()
+    tiny = dataclasses.replace(scenario, duration=MTVV_TAU_S + 2 * scenario.dt, settle=0.0,
+                               seeds=1)
+    evaluate_batch([0, 1], np.array([[0.0], [0.0]])[:, :0], [], tiny, threads=1)
+    return time.perf_counter() - t0
+
+
+# ------------------------------------------------------------------------------ batches
+def batch_key(index: Sequence[int], rows: np.ndarray, names: Sequence[str],
+              scenario: Scenario) -> str:
+    """Return the hash naming a batch: its designs, the scenario and the package version."""
+    from truckseat_ros import __version__
+
+    payload = {'schema': SCHEMA, 'version': __version__, 'scenario': scenario.as_dict(),
+               'names': list(names), 'index': [int(i) for i in index],
+               'rows': [[float(v).hex() for v in r] for r in np.atleast_2d(rows)]}
+    text = json.dumps(payload, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def default_batch_size(scenario: Scenario, n_designs: int) -> int:
+    """Designs per batch so that one task takes >= :data:`TARGET_TASK_S` (at least 8)."""
+    per = max(scenario.cost_per_design(), 1e-9)
+    return int(min(max(MIN_BATCH, math.ceil(TARGET_TASK_S / per)), max(n_designs, 1)))
+
+
+def _write_atomic(frame, path: Path) -> None:
+    tmp = path.with_name(f'.{path.stem}.{os.getpid()}.tmp')
+    frame.to_parquet(tmp, index=False)
+    os.replace(tmp, path)
+
+
+@dataclass
+class SweepResult:
+    """A finished sweep: ``frame`` (one row per design, by design index) and ``stats``."""
+
+    frame: Any
+    space: tuple
+    scenario: Scenario
+    stats: dict = field(default_factory=dict)
+
+    @property
+    def names(self) -> tuple:
+        """Swept parameter names, in column order."""
+        return tuple(p.name for p in self.space)
+
+
+def _client(workers: int | None, scheduler: str | None):
+    """Return ``(client, cluster)`` for Dask, or ``(None, None)`` in-process."""
+    if scheduler is None and workers is None:
+        return None, None
+    from distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        return Client(scheduler), None
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=40)
+    return Client(cluster), cluster
+
+
+def run_sweep(space: Sequence[SweepParam], scenario: Scenario, out: str | os.PathLike,
+              sampler: str = 'lhs', designs: int = 64, seed: int = 0,
+              workers: int | None = None, scheduler: str | None = None, resume: bool = False,
+              batch_size: int | None = None, progress: Callable[[int], Any] | None = None,
+              on_batch: Callable[[int, str], Any] | None = None) -> SweepResult:
+    """
+    Sample the designs, score every batch (in-process or on Dask), merge ``results.parquet``.
+
+    ``workers`` N starts a local Dask cluster of N worker processes (one thread each);
+    ``scheduler`` joins a running one; neither: in-process (simulate_batch on every CPU).
+    Batches land in ``out/batches/<hash>.parquet`` as they finish; with ``resume`` the files
+    already there are reused (without it, finished batches in ``out`` are an error:
+    FileExistsError). ``progress(1)`` after each batch; ``on_batch(done, key)`` too (a test
+    hook: an exception from it interrupts the sweep, like Ctrl-C). Writes
+    ``out/results.parquet`` and ``out/results.csv``; ``stats`` holds the counts and times.
+    """
+    import pandas as pd
+
+    t_all = time.perf_counter()
+    space = _check_space(space)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or workers < 1):
+        raise ParameterError('--workers', workers, 'an integer >= 1')
+    if workers is not None and scheduler is not None:
+        raise ParameterError('--scheduler', scheduler, 'not together with --workers')
+    names = tuple(p.name for p in space)
+    X = sample_designs(space, sampler, designs, seed)
+    n = len(X)
+    size = default_batch_size(scenario, n) if batch_size is None else batch_size
+    if isinstance(size, bool) or not isinstance(size, int) or size < 1:
+        raise ParameterError('--batch-size', batch_size, 'an integer >= 1')
+    out = Path(out)
+    bdir = out / 'batches'
+    bdir.mkdir(parents=True, exist_ok=True)
+    batches = []
+    for a in range(0, n, size):
+        idx = np.arange(a, min(n, a + size))
+        batches.append((idx, X[idx], batch_key(idx, X[idx], names, scenario)))
+    present = {p.stem for p in bdir.glob('*.parquet')}
+    if present and not resume:
+        raise FileExistsError(f'{bdir} holds {len(present)} finished batches of an earlier '
+                              'sweep: pass --resume to finish it, or choose another directory')
+    todo = [b for b in batches if b[2] not in present]
+    stats = {'designs': n, 'batches': len(batches), 'batch_size': size,
+             'reused': len(batches) - len(todo), 'computed': 0, 'compile_s': 0.0,
+             'cluster_s': 0.0, 'sweep_s': 0.0, 'integrator': scenario.integrator,
+             'where': ('in-process' if workers is None and scheduler is None else
+                       f'scheduler {scheduler}' if scheduler else f'local cluster, {workers} '
+                       'worker processes')}
+    if todo:
+        stats['compile_s'] = warm_up(scenario)  # in the client, before any worker exists
+    done = 0
+
+    def finished(frame, key):
+        nonlocal done
+        _write_atomic(frame, bdir / f'{key}.parquet')
+        done += 1
+        stats['computed'] = done
+        if progress is not None:
+            progress(1)
+        if on_batch is not None:
+            on_batch(done, key)
+
+    if progress is not None and stats['reused']:
+        progress(stats['reused'])
+    t0 = time.perf_counter()
+    client, cluster = (None, None) if not todo else _client(workers, scheduler)
+    try:
+        if client is not None:
+            client.run(warm_up, scenario)  # every worker loads the compiled cache
+            stats['cluster_s'] = time.perf_counter() - t0
+            t1 = time.perf_counter()
+            from distributed import as_completed
+
+            futs = {client.submit(evaluate_batch, idx, rows, names, scenario, 1, pure=False):
+                    key for idx, rows, key in todo}
+            for fut in as_completed(futs):
+                finished(fut.result(), futs[fut])
+            stats['sweep_s'] = time.perf_counter() - t1
+        else:
+            t1 = time.perf_counter()
+            for idx, rows, key in todo:
+                finished(evaluate_batch(idx, rows, names, scenario), key)
+            stats['sweep_s'] = time.perf_counter() - t1
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    frame = pd.concat([pd.read_parquet(bdir / f'{key}.parquet') for *_r, key in batches],
+                      ignore_index=True).sort_values('design', ignore_index=True)
+    _write_atomic(frame, out / 'results.parquet')
+    frame.to_csv(out / 'results.csv', index=False)
+    stats['wall_s'] = time.perf_counter() - t_all
+    return SweepResult(frame, space, scenario, stats)
+
+
+# ------------------------------------------------------------------------------ Pareto
+def pareto_front(x, y) -> np.ndarray:
+    """
+    Return the mask of the non-dominated points, both coordinates minimised.
+
+    Point i is dominated when some j has ``x_j <= x_i`` and ``y_j <= y_i`` with one of them
+    strict; identical points do not dominate each other. Non-finite points are never on the
+    front.
+    """
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if x.shape != y.shape or x.ndim != 1:
+        raise ValueError(f'x and y must be 1-D of one length, got {x.shape} and {y.shape}')
+    mask = np.zeros(len(x), bool)
+    fin = np.flatnonzero(np.isfinite(x) & np.isfinite(y))
+    order = fin[np.lexsort((y[fin], x[fin]))]
+    best = math.inf
+    i = 0
+    while i < len(order):
+        j = i
+        while j < len(order) and x[order[j]] == x[order[i]]:
+            j += 1
+        y0 = y[order[i]]  # the group's smallest y (sorted)
+        if y0 < best:
+            grp = order[i:j]
+            mask[grp[y[grp] == y0]] = True
+            best = y0
+        i = j
+    return mask
+
+
+def travel_score(scenario: Scenario) -> str:
+    """Return the travel column of the Pareto front and the travel limit for ``scenario``."""
+    return DEFAULT_TRAVEL[(scenario.kind, scenario.method)]
+
+
+# ------------------------------------------------------------------------------ outputs
+def _units(scenario: Scenario) -> dict:
+    return {k: u for k, u, _d in scenario.scores()}
+
+
+def sweep_figures(result: SweepResult, travel_limit: float | None = None,
+                  scores: Sequence[str] | None = None) -> dict[str, tuple]:
+    """
+    Return ``{file name: (Figure, data)}``: the Pareto front and the metric maps.
+
+    Maps: each score over the first two swept parameters (a scatter coloured by the score,
+    log axes for log-spaced parameters; one parameter: the score against it).
+    """
+    from .plots import figure, finish
+
+    df, sc, names = result.frame, result.scenario, result.names
+    units = _units(sc)
+    travel = travel_score(sc)
+    a_w = 'seat_acc_a_w_m_s2'
+    ok = df['ok'].to_numpy(bool)
+    figs = {}
+    x, y = df[travel].to_numpy(float), df[a_w].to_numpy(float)
+    front = pareto_front(np.where(ok, x, np.nan), y)
+    fig, ax = figure()
+    ax = ax[0, 0]
+    ax.scatter(x[ok], y[ok], s=8, color='0.6', label='designs')
+    o = np.argsort(x[front])
+    ax.plot(x[front][o], y[front][o], 'o-', color='C3', markersize=4, label='Pareto front')
+    if travel_limit is not None:
+        ax.axvline(travel_limit, color='C0', linestyle='--', label=f'travel limit '
+                   f'{travel_limit:g} m')
+        lo = ax.get_xlim()[0]
+        ax.axvspan(min(lo, travel_limit), travel_limit, color='C0', alpha=0.08,
+                   label='feasible')
+        ax.set_xlim(left=min(lo, travel_limit))
+    ax.set_xlabel(f'{travel} [{units[travel]}]')
+    ax.set_ylabel(f'{a_w} [{units[a_w]}]')
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize='small')
+    figs['pareto.png'] = finish(fig, f'a_w against seat travel ({sc.kind}, {sc.method})', [
+        {'xlabel': travel, 'ylabel': a_w}], front=np.flatnonzero(front), x=x, y=y,
+        travel_limit=travel_limit)
+    scores = scores or [k for k in (a_w, travel, 'seat_acc_vdv_m_s1_75', 'seat_value',
+                                    'seat_force_peak_n') if k in units]
+    specs = {p: PARAMETER_BY_NAME[p] for p in names}
+    scale = {p.name: p.scale for p in result.space}
+    for key in scores:
+        fig, ax = figure()
+        ax = ax[0, 0]
+        v = df[key].to_numpy(float)
+        p0 = names[0]
+        if len(names) == 1:
+            o = np.argsort(df[p0].to_numpy())
+            ax.plot(df[p0].to_numpy()[o], v[o], 'o-', markersize=3)
+            ax.set_ylabel(f'{key} [{units[key]}]')
+        else:
+            p1 = names[1]
+            art = ax.scatter(df[p0], df[p1], c=v, s=30, marker='s', cmap='viridis')
+            fig.colorbar(art, ax=ax, label=f'{key} [{units[key]}]')
+            ax.set_ylabel(f'{p1} [{specs[p1].unit}]')
+            if scale.get(p1, _guess_log(df[p1])) == 'log':
+                ax.set_yscale('log')
+        if scale.get(p0, _guess_log(df[p0])) == 'log':
+            ax.set_xscale('log')
+        ax.set_xlabel(f'{p0} [{specs[p0].unit}]')
+        ax.grid(True, alpha=0.3)
+        figs[f'map_{key}.png'] = finish(fig, f'{key} over {", ".join(names[:2])}',
+                                        [{'xlabel': p0}], values=v)
+    return figs
+
+
+def _guess_log(col) -> str:
+    v = np.asarray(col, float)
+    return 'log' if v.min() > 0 and v.max() / v.min() > 20 else 'lin'
+
+
+def best_designs(result: SweepResult, travel_limit: float | None = None, n: int = 10):
+    """Return the ``n`` designs of lowest a_w with the travel score <= ``travel_limit``."""
+    df = result.frame
+    travel = travel_score(result.scenario)
+    keep = df['ok'].to_numpy(bool) & np.isfinite(df['seat_acc_a_w_m_s2'].to_numpy(float))
+    if travel_limit is not None:
+        keep &= df[travel].to_numpy(float) <= travel_limit
+    return df[keep].sort_values('seat_acc_a_w_m_s2').head(n)
+
+
+def render_summary(result: SweepResult, travel_limit: float | None = None, n: int = 10,
+                   sampler: str = '', seed: int | None = None) -> str:
+    """Return ``summary.md``: settings, counts, the best designs under the travel limit."""
+    from .report import format_number, md_table
+
+    df, sc, st = result.frame, result.scenario, result.stats
+    travel = travel_score(sc)
+    best = best_designs(result, travel_limit, n)
+    front = pareto_front(np.where(df['ok'], df[travel], np.nan), df['seat_acc_a_w_m_s2'])
+    lines = ['# Seat design sweep', '',
+             f'- scenario: {sc.kind}, model {sc.model}, method {sc.method} '
+             f'(integrator {sc.integrator}), duration {sc.duration:g} s, scored after '
+             f'{sc.settle:g} s, tick {sc.dt:g} s']
+    if sc.kind == 'road':
+        lines.append(f'- road: ISO 8608 class {sc.road_class} at {sc.speed:g} m/s, from rest'
+                     + (f'; seeds 0..{sc.seeds - 1}, the same road per seed for every design; '
+                        'every score is the mean over the seeds' if sc.method == 'time' else
+                        '; spectral: expected values of the stationary response (no seeds)'))
+    else:
+        lines.append("- impact: the paper's initial state; travel scored as the largest "
+                     'excursion of d_h from its initial value (seat_travel_excursion_m)')
+    if sc.method == 'spectral':
+        lines.append('- `_gauss` scores are estimates for a stationary Gaussian response over '
+                     f'T = {sc.scored_s:g} s: VDV = (3 T)^¼ a_w, peak = σ √(2 ln(ν0 T))')
+    lines += [f'- designs: {st.get("designs", len(df))} ({sampler or "?"}'
+              + (f', seed {seed}' if seed is not None and sampler == 'lhs' else '') + '), '
+              + ', '.join(f'`{p}`' for p in result.names) + f'; failed: {int((~df["ok"]).sum())}',
+              f'- batches: {st.get("batches", "?")} of {st.get("batch_size", "?")} designs, '
+              f'{st.get("computed", 0)} computed, {st.get("reused", 0)} reused; '
+              f'{st.get("where", "")}',
+              f'- times: compile {st.get("compile_s", 0):.2f} s, cluster start '
+              f'{st.get("cluster_s", 0):.2f} s, sweep {st.get("sweep_s", 0):.2f} s',
+              f'- Pareto front (a_w against `{travel}`): {int(front.sum())} designs', '']
+    limit = f'`{travel}` <= {travel_limit:g} m' if travel_limit is not None else 'no limit'
+    lines += [f'## Best designs by seat a_w ({limit})', '']
+    if best.empty:
+        lines.append('No design meets the limit.')
+    else:
+        cols = ['design', *result.names, 'seat_acc_a_w_m_s2', travel,
+                *[k for k in ('seat_acc_vdv_m_s1_75', 'seat_value', 'seat_force_peak_n')
+                  if k in best]]
+        lines += md_table(cols, [[format_number(r[c]) if c != 'design' else int(r[c])
+                                  for c in cols] for _i, r in best.iterrows()])
+    return '\n'.join(lines) + '\n'
+
+
+def write_outputs(result: SweepResult, out: str | os.PathLike,
+                  travel_limit: float | None = None, sampler: str = '',
+                  seed: int | None = None) -> list[str]:
+    """Write the figures and ``summary.md`` beside ``results.parquet``; return the names."""
+    out = Path(out)
+    names = []
+    for name, (fig, _data) in sweep_figures(result, travel_limit).items():
+        fig.savefig(out / name, dpi=100)
+        names.append(name)
+    (out / 'summary.md').write_text(render_summary(result, travel_limit, sampler=sampler,
+                                                   seed=seed))
+    return [*names, 'summary.md']
