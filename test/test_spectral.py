@@ -18,10 +18,24 @@ import math
 
 import numpy as np
 import pytest
-from truckseat_ros.analysis.comfort import weighted_rms, weighting_magnitude
-from truckseat_ros.analysis.spectral import frequency_response, spectral_response
+from scipy.integrate import quad
+from truckseat_ros.analysis import spectral
+from truckseat_ros.analysis.comfort import (
+    apply_weighting,
+    vdv,
+    weighted_rms,
+    weighting_magnitude,
+    weighting_response,
+)
+from truckseat_ros.analysis.spectral import (
+    frequency_response,
+    gaussian_estimates,
+    spectral_batch,
+    spectral_response,
+)
 from truckseat_ros.core import Params, simulate
-from truckseat_ros.core.road_surface import band_variance, make_road
+from truckseat_ros.core.params import FIELD_INDEX, N_PARAMS, ParameterError
+from truckseat_ros.core.road_surface import band_variance, lohe_zehelein, make_road
 
 P = Params(k_h=3000.0, C_h=700.0)
 DT = 2e-4
@@ -102,6 +116,16 @@ def test_spectral_a_w_and_travel_agree_with_a_long_linear_road_simulation():
     xd = r.outputs()['xdot'][keep]
     floor = xd[:, 3] + p.a1 * xd[:, 9]
     assert weighted_rms(floor, 1000.0, 'Wk') == pytest.approx(s['floor_a_w'], rel=0.03)
+    # Gaussian estimates from the batch moments against the same record (590 s): the VDV of
+    # a stationary Gaussian record (fourth moment 3 σ⁴; the random-phase road is Gaussian to
+    # a few %), and the expected largest weighted acceleration and travel (one realisation:
+    # the largest of a Gaussian scatters by about 8 % here, and the leading term sits a few %
+    # low; the travel has few cycles).
+    g = gaussian_estimates(spectral_batch([p], 'C', speed=25.0), 590.0)
+    assert vdv(r.seat_acc[keep], 1000.0, 'Wk') == pytest.approx(g['vdv'][0], rel=0.05)
+    aw_t = apply_weighting(r.seat_acc[keep], 1000.0, 'Wk')
+    assert aw_t.max() == pytest.approx(g['a_w_peak'][0], rel=0.15)  # measured +5 %, +8 %
+    assert (travel - travel.mean()).max() == pytest.approx(g['travel_peak'][0], rel=0.2)
 
 
 def test_bad_arguments_name_the_field():
@@ -111,3 +135,152 @@ def test_bad_arguments_name_the_field():
         spectral_response(n_freq=3)
     with pytest.raises(Exception, match='coherence'):
         spectral_response(coherence='full')
+
+
+LINEAR_FIELDS = ('k_t', 'C_t', 'k_s', 'C_s', 'k_h', 'C_h', 'm_u', 'm_s', 'm_h', 'J_u', 'J_s',
+                 'S', 'a1', 'T', 'A')
+SCALAR_KEYS = ('a_w', 'floor_a_w', 'seat_acc_rms', 'travel_rms')
+
+
+def _random_designs(n, seed=0, spread=1.0):
+    """Designs with every linear-model field scaled by 10^U(-spread, spread) (mixed T, A)."""
+    rng = np.random.default_rng(seed)
+    P = np.tile(Params().as_array(), (n, 1))
+    for name in LINEAR_FIELDS:
+        P[:, FIELD_INDEX[name]] *= 10.0 ** rng.uniform(-spread, spread, n)
+    return P
+
+
+@pytest.mark.parametrize('kw', [
+    {},
+    {'road_class': 'E', 'speed': 12.0, 'n_freq': 300},
+    {'road_class': '', 'gd0': 3e-5, 'coherence': 'independent', 'band': (0.05, 1.0)},
+    {'weighting': lambda f: weighting_response('Wd', f), 'n_freq': 64},
+])
+def test_batch_equals_spectral_response_for_each_design(kw):
+    P = _random_designs(24, seed=len(kw))
+    assert len(np.unique(2.0 * P[:, FIELD_INDEX['T']] + P[:, FIELD_INDEX['A']])) == len(P)
+    b = spectral_batch(P, chunk=5, **kw)  # several thread tasks
+    for i, row in enumerate(P):
+        r = spectral_response(Params(**dict(zip(spectral.FIELD_NAMES, row))), **kw)
+        for key in SCALAR_KEYS:
+            assert b[key][i] == pytest.approx(r[key], rel=1e-10), (i, key)
+        w = 2.0 * math.pi * r['f']
+        W2 = np.abs(kw['weighting'](r['f']) if 'weighting' in kw else
+                    weighting_response('Wk', r['f'])) ** 2
+        lf = np.log(r['f'])
+        m2 = np.trapezoid(w * w * W2 * r['G_seat_acc'] * r['f'], lf)
+        assert b['a_w_m2'][i] == pytest.approx(m2, rel=1e-10)
+        m2 = np.trapezoid(w * w * r['G_seat_travel'] * r['f'], lf)
+        assert b['travel_m2'][i] == pytest.approx(m2, rel=1e-10)
+        assert b['a_w_m0'][i] == pytest.approx(r['a_w'] ** 2, rel=1e-10)
+        assert b['travel_m0'][i] == pytest.approx(r['travel_rms'] ** 2, rel=1e-10)
+    np.testing.assert_array_equal(b['f'], r['f'])
+
+
+def test_one_design_params_or_array_workers_and_numpy_path_agree():
+    p = Params(k_h=2500.0, C_h=300.0, T=0.7, A=0.35)
+    r = spectral_response(p)
+    for designs in ([p], (p,), p.as_array()[None, :], [list(p.as_array())]):
+        b = spectral_batch(designs)
+        assert b['a_w'].shape == (1,)
+        assert b['a_w'][0] == pytest.approx(r['a_w'], rel=1e-10)
+    P = _random_designs(40, seed=3)
+    one = spectral_batch(P, workers=1)
+    two = spectral_batch(P, workers=2, chunk=7)
+    for key in spectral.BATCH_KEYS:
+        np.testing.assert_array_equal(one[key], two[key])  # each design summed alike
+    # The pure-numpy path (no numba) on the same inputs.
+    n = np.geomspace(0.011, 2.83, 100)
+    args = (2.0 * math.pi * 25.0 * n, np.linspace(1e-9, 2e-9, 100), np.full(100, 0.7),
+            n * 2.0, 1.3)
+    lin = np.ascontiguousarray(P[:, spectral._COLUMNS])
+    jit, ref = np.zeros((40, 6)), np.zeros((40, 6))
+    spectral._batch_kernel(lin, *args, jit)
+    spectral._batch_numpy(lin, *args, ref, chunk=16)
+    np.testing.assert_allclose(jit, ref, rtol=1e-12)
+
+
+def test_seat_on_a_rigid_massless_truck_is_the_base_excited_oscillator():
+    # Tyres and suspension 1e9 N/m, no damping, axle and body masses 1 mg: the seat mounting
+    # point follows the road rigidly. Heave = mean of the tracks, roll = the least-squares
+    # roll of four tyres at ±T, ±(T + A), so y = (zL + zR)/2 + a1 (2T + A)/((T + A)² + T²)
+    # (zL - zR)/2, and the seat is a mass on a spring-damper with the base moving:
+    # X_h / Y = (k + iωc) / (k + iωc - ω² m), travel / Y = ω² m / (k + iωc - ω² m).
+    m, k, c, T, A, a1 = 80.0, 4000.0, 500.0, 0.55, 0.32, 0.7
+    p = Params(k_t=1e9, C_t=0.0, k_s=1e9, C_s=0.0, m_u=1e-6, m_s=1e-6, J_u=1e-6, J_s=1e-6,
+               m_h=m, k_h=k, C_h=c, T=T, A=A, a1=a1)
+    speed, gd0, band = 20.0, 64e-6, (0.011, 2.83)
+    rho = a1 * (2.0 * T + A) / ((T + A) ** 2 + T ** 2)
+
+    def psd_y(f):
+        n = f / speed
+        gz = gd0 * (n / 0.1) ** -2 / speed
+        gamma = lohe_zehelein(n, 2.0 * T + A, 'C')
+        return gz * ((1.0 + gamma) + (1.0 - gamma) * rho ** 2) / 2.0
+
+    def seat_acc2(f):
+        w = 2.0 * math.pi * f
+        return w ** 4 * abs((k + 1j * w * c) / (k + 1j * w * c - w * w * m)) ** 2 * psd_y(f)
+
+    def travel2(f):
+        w = 2.0 * math.pi * f
+        return abs(w * w * m / (k + 1j * w * c - w * w * m)) ** 2 * psd_y(f)
+
+    lo, hi = speed * band[0], speed * band[1]
+
+    def integral(fun):
+        return quad(fun, lo, hi, points=[math.sqrt(k / m) / (2.0 * math.pi)], limit=500,
+                    epsrel=1e-10)[0]
+
+    b = spectral_batch([p], 'C', speed=speed, gd0=gd0, n_freq=4000)
+    assert b['seat_acc_rms'][0] == pytest.approx(math.sqrt(integral(seat_acc2)), rel=1e-5)
+    assert b['travel_rms'][0] == pytest.approx(math.sqrt(integral(travel2)), rel=1e-5)
+    a_w = math.sqrt(integral(lambda f: weighting_magnitude('Wk', f) ** 2 * seat_acc2(f)))
+    assert b['a_w'][0] == pytest.approx(a_w, rel=1e-5)
+    m2 = integral(lambda f: (2.0 * math.pi * f) ** 2 * travel2(f))
+    assert b['travel_m2'][0] == pytest.approx(m2, rel=1e-5)
+
+
+def test_gaussian_estimates_formulas():
+    res = {'a_w': np.array([0.5, 2.0]), 'a_w_m0': np.array([0.25, 4.0]),
+           'a_w_m2': np.array([0.25 * (2 * math.pi * 3.0) ** 2, 4.0 * (2 * math.pi) ** 2]),
+           'travel_m0': np.array([1e-4, 1e-4]), 'travel_m2': np.array([1e-4, 1e-4 * 1e-6])}
+    g = gaussian_estimates(res, 100.0)
+    np.testing.assert_allclose(g['a_w_nu0'], [3.0, 1.0])
+    np.testing.assert_allclose(g['a_w_peak'], [0.5 * math.sqrt(2 * math.log(300.0)),
+                                               2.0 * math.sqrt(2 * math.log(100.0))])
+    np.testing.assert_allclose(g['vdv'], (300.0 ** 0.25) * res['a_w'])
+    assert math.isnan(g['travel_peak'][1])  # ν0 T = 1e-3 / (2π) * 100 < 1: no estimate
+    with pytest.raises(ValueError, match='duration'):
+        gaussian_estimates(res, 0.0)
+
+
+def test_batch_rejects_bad_designs_naming_index_field_value_and_range():
+    P = _random_designs(5)
+    P[3, FIELD_INDEX['k_h']] = 0.0
+    with pytest.raises(ParameterError, match=r'designs\[3\]\.k_h = 0\.0 N/m rejected: '
+                       r'allowed \(0, 1e\+09\] N/m'):
+        spectral_batch(P)
+    P[3, FIELD_INDEX['k_h']] = 1e3
+    P[1, FIELD_INDEX['C_h']] = np.nan
+    with pytest.raises(ParameterError, match=r'designs\[1\]\.C_h = nan'):
+        spectral_batch(P)
+    P[1, FIELD_INDEX['C_h']] = 400.0
+    P[4, FIELD_INDEX['T']] = 11.0
+    with pytest.raises(ParameterError, match=r'designs\[4\]\.T = 11\.0 m .*\(0, 10\] m'):
+        spectral_batch(P)
+    with pytest.raises(ParameterError, match='designs'):
+        spectral_batch(np.zeros((3, N_PARAMS - 1)))
+    with pytest.raises(ParameterError, match='designs'):
+        spectral_batch([])
+    with pytest.raises(ParameterError, match=r'designs\[1\]'):
+        spectral_batch([Params(), 'soft'])
+    with pytest.raises(ValueError, match='speed'):
+        spectral_batch([Params()], speed=-1.0)
+    with pytest.raises(ValueError, match='n_freq'):
+        spectral_batch([Params()], n_freq=8)
+    with pytest.raises(Exception, match='coherence'):
+        spectral_batch([Params()], coherence='full')
+    with pytest.raises(ValueError, match='workers'):
+        spectral_batch([Params()], workers=0)
