@@ -42,7 +42,13 @@ import time
 from typing import Any
 
 import numpy as np
-from truckseat_ros.core.params import FIELD_NAMES, PARAMETER_BY_NAME, ParameterError, Params
+from truckseat_ros.core.params import (
+    FIELD_INDEX,
+    FIELD_NAMES,
+    PARAMETER_BY_NAME,
+    ParameterError,
+    Params,
+)
 from truckseat_ros.core.road_surface import ISO_CLASSES
 
 __all__ = [
@@ -98,8 +104,12 @@ DEFAULT_TRAVEL = {('impact', 'time'): 'seat_travel_excursion_m',
 TARGET_TASK_S = 2.0
 MIN_BATCH = 8
 #: Estimated cost per design and second of horizon [s] (2-core machine, one thread).
-COST_PER_S = {'radau': 2e-4, 'fixed': 8e-3, 'spectral': 1e-4}
+COST_PER_S = {'radau': 2e-4, 'fixed': 8e-3}
+#: Estimated cost of one spectral design [s] (independent of the duration).
+SPECTRAL_COST_S = 5e-5
 SCHEMA = 'truckseat_ros.analysis.sweep/1'
+#: Seconds to wait for a running scheduler (``--scheduler``).
+CONNECT_TIMEOUT_S = 10
 
 
 # ------------------------------------------------------------------------------ the space
@@ -296,7 +306,9 @@ class Scenario:
 
     def cost_per_design(self) -> float:
         """Estimated seconds per design on one core (for batch sizing)."""
-        seeds = self.seeds if self.kind == 'road' and self.method == 'time' else 1
+        if self.method == 'spectral':
+            return SPECTRAL_COST_S
+        seeds = self.seeds if self.kind == 'road' else 1
         return COST_PER_S[self.integrator] * self.duration * seeds
 
 
@@ -387,36 +399,45 @@ def _simulate(params: list, sc: Scenario, threads, seed: int | None):
     return simulate_batch(params, **kw)
 
 
-def _spectral_scores(params: list, sc: Scenario) -> dict:
-    """Spectral scores (B,): ``spectral_batch`` when the module has it, else a loop."""
+def _spectral_scores(packed: np.ndarray, sc: Scenario, threads) -> dict:
+    """Spectral scores (B,) of packed designs: ``spectral_batch`` if the module has it."""
     from . import comfort, spectral
 
     T = sc.scored_s
     if hasattr(spectral, 'spectral_batch'):
-        r = spectral.spectral_batch(params, road_class=sc.road_class, speed=float(sc.speed))
-        a_w, floor_aw = np.asarray(r['a_w'], float), np.asarray(r['floor_a_w'], float)
-        acc_rms, trav = np.asarray(r['seat_acc_rms'], float), np.asarray(r['travel_rms'], float)
-        m0 = np.asarray(r.get('travel_m0', trav ** 2), float)
-        m2 = np.asarray(r.get('travel_m2', np.full(len(params), np.nan)), float)
+        r = spectral.spectral_batch(packed, road_class=sc.road_class, speed=float(sc.speed),
+                                    workers=threads)
+    else:  # one design at a time, moments of the returned PSDs
+        r = {k: np.empty(len(packed)) for k in ('a_w', 'floor_a_w', 'seat_acc_rms',
+                                                'travel_rms', 'travel_m0', 'travel_m2')}
+        for i, row in enumerate(packed):
+            one = spectral.spectral_response(Params(**dict(zip(FIELD_NAMES, row))),
+                                             road_class=sc.road_class, speed=float(sc.speed))
+            for k in ('a_w', 'floor_a_w', 'seat_acc_rms', 'travel_rms'):
+                r[k][i] = one[k]
+            f, g = one['f'], one['G_seat_travel']
+            r['travel_m0'][i] = np.trapezoid(g * f, np.log(f))
+            r['travel_m2'][i] = np.trapezoid((2 * np.pi * f) ** 2 * g * f, np.log(f))
+    a_w, floor_aw = np.asarray(r['a_w'], float), np.asarray(r['floor_a_w'], float)
+    if hasattr(spectral, 'gaussian_estimates'):
+        est = spectral.gaussian_estimates(r, T)
+        vdv, peak = est['vdv'], est['travel_peak']
     else:
-        a_w, floor_aw, acc_rms, trav, m0, m2 = (np.empty(len(params)) for _ in range(6))
-        for i, p in enumerate(params):
-            r = spectral.spectral_response(p, road_class=sc.road_class, speed=float(sc.speed))
-            a_w[i], floor_aw[i], acc_rms[i], trav[i] = (
-                r[k] for k in ('a_w', 'floor_a_w', 'seat_acc_rms', 'travel_rms'))
-            f, g = r['f'], r['G_seat_travel']
-            m0[i] = np.trapezoid(g * f, np.log(f))
-            m2[i] = np.trapezoid((2 * np.pi * f) ** 2 * g * f, np.log(f))
+        with np.errstate(divide='ignore', invalid='ignore'):
+            cycles = np.sqrt(r['travel_m2'] / r['travel_m0']) / (2 * np.pi) * T
+            peak = np.where(cycles > 1, np.sqrt(r['travel_m0'] * 2 * np.log(
+                np.maximum(cycles, 1.0))), np.nan)
+        vdv = (3.0 * T) ** 0.25 * a_w
     with np.errstate(divide='ignore', invalid='ignore'):
-        nu0 = np.sqrt(m2 / m0) / (2 * np.pi)
-        peak = trav * np.sqrt(2.0 * np.log(np.maximum(nu0 * T, 1.0)))
         seat = np.where(floor_aw > 0, a_w / floor_aw, np.nan)
     return {
         'seat_acc_a_w_m_s2': a_w,
         'seat_acc_a8_m_s2': np.array([comfort.daily_exposure(a, EXPOSURE_S) for a in a_w]),
-        'seat_value': seat, 'floor_acc_a_w_m_s2': floor_aw, 'seat_acc_rms_m_s2': acc_rms,
-        'seat_travel_rms_m': trav, 'seat_acc_vdv_gauss_m_s1_75': (3.0 * T) ** 0.25 * a_w,
-        'seat_travel_peak_gauss_m': peak}
+        'seat_value': seat, 'floor_acc_a_w_m_s2': floor_aw,
+        'seat_acc_rms_m_s2': np.asarray(r['seat_acc_rms'], float),
+        'seat_travel_rms_m': np.asarray(r['travel_rms'], float),
+        'seat_acc_vdv_gauss_m_s1_75': np.asarray(vdv, float),
+        'seat_travel_peak_gauss_m': np.asarray(peak, float)}
 
 
 def evaluate_batch(index: Sequence[int], rows: np.ndarray, names: Sequence[str],
@@ -431,17 +452,20 @@ def evaluate_batch(index: Sequence[int], rows: np.ndarray, names: Sequence[str],
     import pandas as pd
 
     rows = np.atleast_2d(np.asarray(rows, dtype=np.float64))
-    base = Params()
-    params = [base.replace(**dict(zip(names, map(float, r)))) for r in rows]
     keys = [k for k, _u, _d in scenario.scores()]
-    if scenario.method == 'spectral':
-        sc = _spectral_scores(params, scenario)
+    if scenario.method == 'spectral':  # packed rows: no dataclass per design
+        packed = np.tile(Params().as_array(), (len(rows), 1))
+        for j, name in enumerate(names):
+            packed[:, FIELD_INDEX[name]] = rows[:, j]
+        sc = _spectral_scores(packed, scenario, threads)
         ok = np.all([np.isfinite(sc[k]) for k in ('seat_acc_a_w_m_s2', 'seat_travel_rms_m')],
                     axis=0)
     else:
+        base = Params()
+        params = [base.replace(**dict(zip(names, map(float, r)))) for r in rows]
         seeds = range(scenario.seeds) if scenario.kind == 'road' else [None]
         acc = []
-        ok = np.ones(len(params), bool)
+        ok = np.ones(len(rows), bool)
         for seed in seeds:
             res = _simulate(params, scenario, threads, seed)
             acc.append(_time_scores(res.t, res.seat_acc, res.floor_acc, res.seat_travel,
@@ -512,7 +536,7 @@ def _client(workers: int | None, scheduler: str | None):
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
-        return Client(scheduler), None
+        return Client(scheduler, timeout=CONNECT_TIMEOUT_S), None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                            dashboard_address=None, silence_logs=40)
     return Client(cluster), cluster

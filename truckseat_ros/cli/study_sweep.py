@@ -15,23 +15,104 @@
 """
 ``truckseat-study sweep``: seat design sweep: grid or Latin hypercube, Pareto front.
 
-Not implemented yet (issue 13).
+Argument parsing only; the sweep is :mod:`truckseat_ros.analysis.sweep`. Writes
+``OUT/results.parquet``, ``results.csv``, ``batches/``, ``pareto.png``, ``map_*.png`` and
+``summary.md`` (docs/sweep.md).
 """
 
 from __future__ import annotations
 
 from . import common
-from .common import EXIT_USAGE
+from .common import EXIT_OK, EXIT_PARTIAL, EXIT_USAGE
 
-HELP = 'not implemented yet (issue 13): seat design sweep'
+HELP = ('seat design sweep: grid or Latin hypercube over model parameters, ISO 2631-1 scores, '
+        'Pareto front (in-process or on Dask)')
+_PROG = 'truckseat-study'
 
 
 def add_arguments(parser) -> None:
     """Add the subcommand's options to ``parser``."""
-    parser.add_argument('-o', '--output', required=True, metavar='OUT')
+    a = parser.add_argument
+    a('-o', '--output', required=True, metavar='OUT')
+    a('--param', action='append', default=[], metavar='NAME=LO:HI[:log|lin]',
+      help='a swept model parameter (repeat the option), e.g. k_h=500:20000:log')
+    a('--sampler', default='lhs', help='lhs (Latin hypercube, default) or grid')
+    a('--designs', type=int, default=64, metavar='N',
+      help='designs (lhs); grid: the largest k^P <= N (default 64)')
+    a('--seed', type=int, default=0, metavar='S', help='Latin hypercube seed (default 0)')
+    a('--scenario', default='road', help="road (default) or impact (the paper's initial state)")
+    a('--duration', type=float, metavar='S', help='per run, s (default 10 impact, 60 road)')
+    a('--settle', type=float, metavar='S',
+      help='start of each record not scored, s (default 0 impact, 10 road)')
+    a('--road-class', default='C', metavar='C', help='ISO 8608 class (default C)')
+    a('--speed', type=float, default=25.0, metavar='V', help='m/s (default 25)')
+    a('--seeds', type=int, default=3, metavar='N',
+      help='road seeds 0..N-1, scores averaged over them (default 3)')
+    a('--model', default='nonlinear', help='nonlinear (default) or linear')
+    a('--method', default='time', help='time (default) or spectral (linear model, road)')
+    a('--travel-limit', type=float, metavar='M',
+      help='travel limit marked on the Pareto plot; summary.md lists the best designs under it')
+    a('--workers', type=int, metavar='N',
+      help='start a local Dask cluster of N worker processes (default: in-process)')
+    a('--scheduler', metavar='ADDRESS', help='use a running Dask scheduler, e.g. tcp://h:8786')
+    a('--resume', action='store_true', help='reuse the finished batches in OUT/batches')
+    a('--batch-size', type=int, metavar='N', help='designs per task (default: >= 2 s a task)')
+    a('--no-progress', action='store_true', help='no progress bar')
+
+
+def _err(msg: str) -> None:
+    common.err(_PROG, msg)
 
 
 def run(args) -> int:
     """Run the subcommand; return the exit code."""
-    common.err('truckseat-study', 'sweep: not implemented yet')
-    return EXIT_USAGE
+    from truckseat_ros.analysis import sweep as sw
+    from truckseat_ros.core.params import ParameterError
+
+    road = args.scenario == 'road'
+    try:
+        space = [sw.parse_param(p) for p in args.param]
+        scenario = sw.Scenario(
+            kind=args.scenario, duration=(60.0 if road else 10.0) if args.duration is None
+            else args.duration, road_class=args.road_class.strip().upper(),
+            speed=args.speed, seeds=args.seeds, model=args.model, method=args.method,
+            settle=(10.0 if road else 0.0) if args.settle is None else args.settle)
+        designs = sw.sample_designs(space, args.sampler, args.designs, args.seed)
+        if args.travel_limit is not None and not args.travel_limit > 0:
+            raise ParameterError('--travel-limit', args.travel_limit, '> 0 m')
+    except ParameterError as exc:
+        _err(f'sweep: {exc}')
+        return EXIT_USAGE
+    out = common.out_dir(_PROG, args.output, 'cannot create')
+    if out is None:
+        return EXIT_USAGE
+    size = args.batch_size or sw.default_batch_size(scenario, len(designs))
+    bar = common.bar(-(-len(designs) // max(size, 1)), 'batches', not args.no_progress,
+                     'batch')
+    try:
+        res = sw.run_sweep(space, scenario, out, args.sampler, args.designs, args.seed,
+                           args.workers, args.scheduler, args.resume, args.batch_size,
+                           progress=bar.update)
+    except ParameterError as exc:
+        _err(f'sweep: {exc}')
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        kept = len(list((out / 'batches').glob('*.parquet')))
+        _err(f'sweep interrupted: {kept} finished batches kept in {out}/batches; run the same '
+             'command with --resume to finish it')
+        return EXIT_PARTIAL
+    except OSError as exc:
+        if args.scheduler is None:
+            raise
+        _err(f'sweep: --scheduler {args.scheduler}: cannot connect: {exc}')
+        return EXIT_USAGE
+    finally:
+        bar.close()
+    files = sw.write_outputs(res, out, args.travel_limit, args.sampler, args.seed)
+    st = res.stats
+    failed = int((~res.frame['ok']).sum())
+    _err(f'wrote {out}/results.parquet, results.csv and {len(files)} more: {st["designs"]} '
+         f'designs in {st["batches"]} batches ({st["computed"]} computed, {st["reused"]} '
+         f'reused, {st["where"]}); compile {st["compile_s"]:.1f} s, sweep '
+         f'{st["sweep_s"]:.1f} s' + (f'; {failed} designs failed' if failed else ''))
+    return EXIT_PARTIAL if failed else EXIT_OK
