@@ -124,7 +124,7 @@ def test_spectral_a_w_and_travel_agree_with_a_long_linear_road_simulation():
     g = gaussian_estimates(spectral_batch([p], 'C', speed=25.0), 590.0)
     assert vdv(r.seat_acc[keep], 1000.0, 'Wk') == pytest.approx(g['vdv'][0], rel=0.05)
     aw_t = apply_weighting(r.seat_acc[keep], 1000.0, 'Wk')
-    assert aw_t.max() == pytest.approx(g['a_w_peak'][0], rel=0.15)  # measured +5 %, +8 %
+    assert aw_t.max() == pytest.approx(g['a_w_peak'][0], rel=0.15)  # seed 0: +5 %
     assert (travel - travel.mean()).max() == pytest.approx(g['travel_peak'][0], rel=0.2)
 
 

@@ -1,0 +1,105 @@
+# Copyright 2026 truckseat_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Spectral method at sweep scale: ``spectral_batch`` against a loop of ``spectral_response``.
+
+``python bench/bench_spectral.py [N] [LOOP]``: N (default 100,000) random designs, seeded:
+every field of the linear model (tyre, suspension and seat stiffness and damping, the five
+masses and inertias, S, a1, T, A) log-uniform in [default / 10, default x 10], inside the
+parameter table's ranges. Class C at 25 m/s, Löhe-Zehelein coherence at each design's own
+2T + A. Prints, in one run: the compile/cache-load time (apart), ``spectral_batch`` on 1 and on
+all threads, a plain loop of ``spectral_response`` over LOOP (default 200) of the designs
+scaled to N (said so), their agreement and ratio, and the cost and accuracy versus n_freq
+(accuracy against n_freq = 16,000 on 2,000 of the designs).
+"""
+
+import os
+import sys
+import time
+
+import numpy as np
+from truckseat_ros.analysis import spectral
+from truckseat_ros.analysis.spectral import spectral_batch, spectral_response
+from truckseat_ros.core.params import FIELD_INDEX, FIELD_NAMES, PARAMETER_BY_NAME, Params
+
+LINEAR_FIELDS = ('k_t', 'C_t', 'k_s', 'C_s', 'k_h', 'C_h', 'm_u', 'm_s', 'm_h', 'J_u', 'J_s',
+                 'S', 'a1', 'T', 'A')
+
+
+def random_designs(n, seed=0):
+    """Return (n, N_PARAMS) packed designs, the linear fields log-uniform around defaults."""
+    rng = np.random.default_rng(seed)
+    P = np.tile(Params().as_array(), (n, 1))
+    for name in LINEAR_FIELDS:
+        spec = PARAMETER_BY_NAME[name]
+        col = P[:, FIELD_INDEX[name]] * 10.0 ** rng.uniform(-1.0, 1.0, n)
+        P[:, FIELD_INDEX[name]] = np.minimum(col, spec.high)
+    return P
+
+
+def load():
+    return 'load average ' + ' '.join(f'{v:.2f}' for v in os.getloadavg())
+
+
+def timed(fun, *args, **kw):
+    t0 = time.perf_counter()
+    out = fun(*args, **kw)
+    return out, time.perf_counter() - t0
+
+
+def main(n=100_000, n_loop=200):
+    print(f'{n} designs, class C, 25 m/s, {os.cpu_count()} CPUs, {load()}')
+    P = random_designs(n)
+    _, t_compile = timed(spectral_batch, P[:2])
+    print(f'  compile / cache load (first call, 2 designs): {t_compile:.2f} s (excluded)')
+    nf = spectral.BATCH_N_FREQ
+    ref, t_all = timed(spectral_batch, P, n_freq=nf)
+    _, t_one = timed(spectral_batch, P, n_freq=nf, workers=1)
+    print(f'  spectral_batch, n_freq={nf}, {os.cpu_count()} threads: {t_all:6.2f} s  '
+          f'{n / t_all:9.0f} designs/s  {t_all / n * 1e6:6.2f} us/design')
+    print(f'  spectral_batch, n_freq={nf}, 1 thread:  {t_one:6.2f} s  {n / t_one:9.0f} '
+          f'designs/s  (threads: {t_one / t_all:.2f}x)')
+    idx = np.random.default_rng(1).choice(n, n_loop, replace=False)
+    params = [Params(**dict(zip(FIELD_NAMES, P[i]))) for i in idx]
+    spectral_response(params[0], n_freq=nf)
+    t0 = time.perf_counter()
+    loop = [spectral_response(p, n_freq=nf) for p in params]
+    t_loop = (time.perf_counter() - t0) / n_loop * n
+    worst = max(abs(r[k] / ref[k][i] - 1.0) for r, i in zip(loop, idx)
+                for k in ('a_w', 'floor_a_w', 'seat_acc_rms', 'travel_rms'))
+    print(f'  loop of spectral_response over {n_loop} designs, SCALED to {n}: {t_loop:7.1f} s '
+          f'({t_loop / n * 1e3:.2f} ms/design)  ratio {t_loop / t_all:.0f}x  '
+          f'max relative difference {worst:.1e}')
+    t0 = time.perf_counter()
+    spectral_batch(params)
+    t_params = time.perf_counter() - t0
+    print(f'  the same {n_loop} as a list of Params: {t_params * 1e3:.1f} ms')
+    print(f'  cost and accuracy versus n_freq ({n} designs; error: relative to n_freq=16000 '
+          'on 2000 of them, median / 99 % / max)')
+    sub = P[:2000]
+    fine = spectral_batch(sub, n_freq=16000)
+    for k in (50, 100, 200, 300, 500, 1000, 2000):
+        _, t = timed(spectral_batch, P, n_freq=k)
+        e = {key: np.abs(spectral_batch(sub, n_freq=k)[key] / fine[key] - 1.0)
+             for key in ('a_w', 'travel_rms')}
+        text = '  '.join(f'{key} {np.median(v):.1e} / {np.quantile(v, 0.99):.1e} / '
+                         f'{v.max():.1e}' for key, v in e.items())
+        print(f'    n_freq={k:5d}: {t:6.2f} s  {t / (n * k) * 1e9:5.1f} ns per design and '
+              f'frequency  {text}')
+    print(f'  end: {load()}')
+
+
+if __name__ == '__main__':
+    main(*(int(a) for a in sys.argv[1:3]))
