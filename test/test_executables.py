@@ -169,8 +169,8 @@ def test_colcon_build_installs_the_ros2_run_executable(tmp_path):
     assert exe.exists() and os.access(exe, os.X_OK)
     # what `ros2 pkg executables truckseat_ros` lists: each command once, by its short name
     listed = sorted(p.name for p in (prefix / 'lib' / 'truckseat_ros').iterdir())
-    assert listed == ['analyze', 'bag', 'fit', 'offline', 'record', 'road', 'seat_controller',
-                      'sim', 'study'], listed
+    assert listed == ['analyze', 'bag', 'bringup', 'fit', 'offline', 'record', 'road',
+                      'seat_controller', 'sim', 'study'], listed
     marker = prefix / 'share' / 'ament_index' / 'resource_index' / 'packages' / 'truckseat_ros'
     assert marker.exists()
     assert (prefix / 'share' / 'truckseat_ros' / 'config' / 'sim.yaml').exists()
