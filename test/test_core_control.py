@@ -31,6 +31,11 @@ from truckseat_ros.core.control import (
     seat_plant,
     Skyhook,
     SlidingMode,
+    WK_ISO8041,
+    wk_lqr_gain,
+    wk_seat_plant,
+    wk_velocity_realisation,
+    WkLQR,
 )
 from truckseat_ros.core.engine import SimEngine
 from truckseat_ros.core.road_surface import make_road
@@ -247,3 +252,160 @@ def test_closed_loop_on_a_class_c_road_cuts_seat_aw():
         print(f'{type(law).__name__}: a_w {aw:.3f} vs passive {passive:.3f} m/s^2 '
               f'({100 * cut:.1f} % less), peak travel {travel / travel0:.2f}x')
         assert cut >= at_least
+
+
+# ----------------------------------------------------------------------------- Wk-shaped LQR
+def test_wk_realisation_is_the_comfort_modules_analogue_wk():
+    from truckseat_ros.analysis.comfort import weighting_parameters, weighting_response
+
+    p = weighting_parameters('Wk')
+    assert {k: getattr(p, k) for k in WK_ISO8041} == WK_ISO8041
+    A, B, C, D = wk_velocity_realisation()
+    f = np.array([0.1, 0.4, 1.0, 2.37, 5.0, 12.5, 40.0, 100.0, 300.0])
+    s = 2j * np.pi * f
+    h = np.array([(C @ np.linalg.solve(si * np.eye(8) - A, B))[0, 0] + D[0, 0] for si in s])
+    np.testing.assert_allclose(h, s * weighting_response('Wk', f), rtol=1e-10)
+
+
+def _dare_by_iteration(Phi, Gam, Q, R, n_iter=20000):
+    """Riccati difference equation iterated to its fixed point (numpy only)."""
+    P = Q.copy()
+    for _ in range(n_iter):
+        G = np.linalg.solve(R + Gam.T @ P @ Gam, Gam.T @ P @ Phi)
+        P_new = Q + Phi.T @ P @ (Phi - Gam @ G)
+        P_new = 0.5 * (P_new + P_new.T)
+        if np.abs(P_new - P).max() <= 1e-14 * np.abs(P_new).max():
+            return P_new
+        P = P_new
+    return P
+
+
+@pytest.mark.parametrize('params, lag, floor_hz', [(AIR, 0.01, 0.0), (AIR, 0.01, 2.0),
+                                                   (Params(), 0.0, 0.0)])
+def test_wk_lqr_gain_riccati_residual_and_stability(params, lag, floor_hz):
+    law = WkLQR.design(params, q_travel=100.0, r_force=1e-7, lag_s=lag, floor_hz=floor_hz)
+    K, P, Phi, Gam, Q, R = wk_lqr_gain(params, 100.0, 1e-7, 0.0, lag, floor_hz, 0.01)
+    assert np.allclose(law.gain, K, rtol=0, atol=0)
+    G = np.linalg.solve(R + Gam.T @ P @ Gam, Gam.T @ P @ Phi)
+    res = Phi.T @ P @ Phi - P - Phi.T @ P @ Gam @ G + Q
+    assert np.abs(res).max() <= 1e-9 * np.abs(P).max()
+    Pi = _dare_by_iteration(Phi, Gam, Q, R)
+    np.testing.assert_allclose(P, Pi, rtol=1e-6, atol=1e-9 * np.abs(P).max())
+    assert np.abs(np.linalg.eigvals(Phi - Gam @ K[None, :])).max() < 1.0
+    # the seat block of the sampled plant is the exact discretisation of the seat + lag
+    n = 2 + (lag > 0)
+    A, B, _, _ = wk_seat_plant(params, lag, floor_hz)
+    Ad, Bd, *_ = scipy.signal.cont2discrete((A[:n, :n], B[:n], np.eye(n), np.zeros((n, 1))),
+                                            0.01)
+    np.testing.assert_allclose(Phi[:n, :n], Ad, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(Gam[:n], Bd, rtol=1e-9, atol=1e-15)
+
+
+def _seat_loop_sim(law, freqs, amps, phases, t_end, lag, period_ticks):
+    """Linear single-mass seat (AIR) on a floor of sines, engine-like lag, law per period."""
+    A = np.array([[0.0, 1.0], [-K_SEAT / M, -C_SEAT / M]])
+    B = np.array([[-1.0, 0.0], [C_SEAT / M, 1.0 / M]])  # inputs (v_f, F)
+    Ad, Bd, *_ = scipy.signal.cont2discrete((A, B, np.eye(2), np.zeros((2, 2))), DT)
+    decay = math.exp(-DT / lag)
+    n = int(round(t_end / DT))
+    t = (np.arange(n) + 0.5) * DT
+    w = 2 * np.pi * np.asarray(freqs)[:, None]
+    vf_mid = (amps[:, None] * np.cos(w * t + phases[:, None])).sum(axis=0)
+    t_end_tick = (np.arange(n) + 1) * DT
+    vf_end = (amps[:, None] * np.cos(w * t_end_tick + phases[:, None])).sum(axis=0)
+    zf_end = (amps[:, None] / w * np.sin(w * t_end_tick + phases[:, None])).sum(axis=0)
+    c = Controller(law)
+    x, F, u, zf, vf = np.zeros(2), 0.0, 0.0, 0.0, float(vf_end[0] * 0)
+    acc = np.empty(n)
+    vf = (amps * np.cos(phases)).sum()
+    for k in range(n):
+        if k % period_ticks == 0:
+            # measurement: absolute seat = floor + travel
+            u = c.force((zf + x[0], x[1], zf, vf), DT * period_ticks)
+        F = u + (F - u) * decay
+        x = Ad @ x + Bd @ np.array([vf_mid[k], F])
+        zf, vf = zf_end[k], vf_end[k]
+        acc[k] = (-K_SEAT * x[0] - C_SEAT * (x[1] - vf) + F) / M
+    return acc
+
+
+def _seat_loop_spectral(law, freqs, amps, lag):
+    """a_w of the same loop (law every tick) from its closed-loop frequency response."""
+    from truckseat_ros.analysis.comfort import weighting_response
+
+    A = np.array([[0.0, 1.0], [-K_SEAT / M, -C_SEAT / M]])
+    B = np.array([[-1.0, 0.0], [C_SEAT / M, 1.0 / M]])
+    Ad, Bd, *_ = scipy.signal.cont2discrete((A, B, np.eye(2), np.zeros((2, 2))), DT)
+    Aw, Bw, _, _ = wk_velocity_realisation()
+    Pw, Gw, *_ = scipy.signal.cont2discrete((Aw, Bw, np.eye(8), np.zeros((8, 1))), DT)
+    d = math.exp(-DT / lag)
+    K = np.array(law.gain)  # (d, v, F, w1..w8)
+    # closed loop, state S = (d, v, F, w) at a call; u = -K S; F' = d F + (1-d) u
+    Fu = np.zeros(11)
+    Fu[2] = d
+    Fu -= (1 - d) * K  # F' as a row over S
+    Acl = np.zeros((11, 11))
+    Acl[:2, :2] = Ad
+    Acl[:2] += np.outer(Bd[:, 1], Fu)
+    Acl[2] = Fu
+    Acl[3:, 3:] = Pw
+    Acl[3:, 1] = Gw[:, 0]
+    Bcl = np.zeros(11)
+    Bcl[:2] = Bd[:, 0]
+    total = 0.0
+    for f, a in zip(freqs, amps):
+        z = np.exp(2j * np.pi * f * DT)
+        S = np.linalg.solve(z * np.eye(11) - Acl, Bcl * np.exp(1j * np.pi * f * DT))
+        Sn = z * S  # state after the tick (the sample acc is taken at)
+        acc = (-K_SEAT * Sn[0] - C_SEAT * (Sn[1] - z) + Sn[2]) / M
+        total += abs(weighting_response('Wk', f) * acc * a) ** 2 / 2
+    return math.sqrt(total)
+
+
+def test_wk_lqr_a_w_on_the_linear_seat_matches_the_spectral_computation():
+    rng = np.random.default_rng(4)
+    freqs = np.arange(0.5, 20.01, 0.25)
+    amps = 0.02 / np.maximum(freqs, 1.0)  # floor velocity [m/s]: an acceleration ~ flat
+    phases = rng.uniform(0, 2 * np.pi, freqs.size)
+    lag = 0.01
+    law = WkLQR.design(AIR, q_travel=100.0, r_force=1e-7, lag_s=lag, period_s=DT,
+                       max_force=1e6)
+    acc = _seat_loop_sim(law, freqs, amps, phases, 64.0, lag, 1)
+    skip = int(16.0 / DT)  # the transient; 48 s = 12 periods of the 0.25 Hz grid
+    aw_time = weighted_rms(acc[skip:], 1 / DT, 'Wk')
+    aw_spec = _seat_loop_spectral(law, freqs, amps, lag)
+    assert aw_time == pytest.approx(aw_spec, rel=0.005)
+    passive = Controller(Skyhook(c_sky=0.0, washout_hz=0.0))
+    aw_passive = weighted_rms(_seat_loop_sim(passive.law, freqs, amps, phases, 64.0, lag,
+                                             1)[skip:], 1 / DT, 'Wk')
+    assert aw_time < 0.7 * aw_passive
+
+
+def test_wk_lqr_reconstructs_the_engines_lagged_force():
+    params = AIR
+    road = make_road('C', seed=2, params=params)
+    e = SimEngine(params, 'nonlinear', 1_000_000, np.zeros(10), actuator_max_force=1000.0,
+                  road=road, speed=25.0, actuator_time_constant=0.01)
+    c = Controller(WkLQR.design(params, q_travel=100.0, r_force=1e-7, floor_hz=2.0))
+    s = e.sample()
+    decay = math.exp(-DT / 0.01)
+    for _ in range(300):
+        f = c.force(measure(s.x, params), 0.01)
+        assert abs(f) <= 1000.0
+        e.queue_force(f, s.stamp_ns)
+        s = e.advance(10)
+        # the next call's force state is the lag after the period: compare one tick on
+        _, nxt = c.law.step(c.state, measure(s.x, params), 0.01)
+        assert nxt[8] + (f - nxt[8]) * (1 - decay) == pytest.approx(s.actuator_force,
+                                                                     rel=1e-9, abs=1e-9)
+
+
+def test_wk_lqr_validates_by_name():
+    with pytest.raises(ValueError, match='lag_s = 2'):
+        WkLQR.design(AIR, lag_s=2.0)
+    with pytest.raises(ValueError, match='r_force = 0'):
+        WkLQR.design(AIR, r_force=0.0)
+    with pytest.raises(ValueError, match=r'gain = \(1.0,\) rejected: allowed 11'):
+        WkLQR(gain=(1.0,))
+    with pytest.raises(ValueError, match='period_s'):
+        WkLQR.design(AIR, period_s=0.0)
