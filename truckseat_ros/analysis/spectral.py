@@ -202,7 +202,13 @@ _LINEAR_FIELDS = ('k_t', 'C_t', 'k_s', 'C_s', 'k_h', 'C_h', 'm_u', 'm_s', 'm_h',
 _COLUMNS = np.array([FIELD_INDEX[n] for n in _LINEAR_FIELDS])
 
 
-@njit
+@njit(fastmath={'nsz', 'arcp', 'contract', 'afn', 'reassoc'})
+def _inv(z):
+    """Return ``1 / z`` as ``conj(z) / |z|²`` (scalars or arrays)."""
+    return z.conjugate() / (z.real * z.real + z.imag * z.imag)
+
+
+@njit(fastmath={'nsz', 'arcp', 'contract', 'afn', 'reassoc'})
 def _point(w, kt, ct, ks, cs, kh, ch, mu, ms, mh, ju, js, s, a1, t, a):
     """
     Return ``|Y_sym|², |Y_anti|², |z_h / D_hh|², |m_h / D_hh|²`` at ``ω = w`` [rad/s].
@@ -213,22 +219,23 @@ def _point(w, kt, ct, ks, cs, kh, ch, mu, ms, mh, ju, js, s, a1, t, a):
     zt = kt + 1j * w * ct
     zs = ks + 1j * w * cs
     zh = kh + 1j * w * ch
-    duu = 4.0 * zt + 2.0 * zs - w2 * mu
     s2 = s * s
-    drr = 2.0 * zt * ((t + a) ** 2 + t * t) + 2.0 * s2 * zs - w2 * ju
-    dhh = zh - w2 * mh
-    e = -w2 * mh * zh / dhh
-    bs = 2.0 * zs - w2 * ms - 4.0 * zs * zs / duu
-    bt = 2.0 * s2 * zs - w2 * js - 4.0 * s2 * s2 * zs * zs / drr
-    det = bs * bt + e * (bt + a1 * a1 * bs)
-    ys = 8.0 * zs * zt / duu * bt / det
-    ya = a1 * 4.0 * s2 * zs * zt * (2.0 * t + a) / drr * bs / det
-    dh2 = dhh.real ** 2 + dhh.imag ** 2
-    return (ys.real ** 2 + ys.imag ** 2, ya.real ** 2 + ya.imag ** 2,
-            (zh.real ** 2 + zh.imag ** 2) / dh2, mh * mh / dh2)
+    iuu = _inv(4.0 * zt + 2.0 * zs - w2 * mu)
+    irr = _inv(2.0 * zt * ((t + a) ** 2 + t * t) + 2.0 * s2 * zs - w2 * ju)
+    ihh = _inv(zh - w2 * mh)
+    e = -w2 * mh * zh * ihh
+    zs2 = zs * zs
+    bs = 2.0 * zs - w2 * ms - 4.0 * zs2 * iuu
+    bt = 2.0 * s2 * zs - w2 * js - 4.0 * s2 * s2 * zs2 * irr
+    zszt = zs * zt * _inv(bs * bt + e * (bt + a1 * a1 * bs))
+    ys = 8.0 * zszt * iuu * bt
+    ya = (4.0 * a1 * s2 * (2.0 * t + a)) * zszt * irr * bs
+    ih2 = ihh.real * ihh.real + ihh.imag * ihh.imag
+    return (ys.real * ys.real + ys.imag * ys.imag, ya.real * ya.real + ya.imag * ya.imag,
+            (zh.real * zh.real + zh.imag * zh.imag) * ih2, mh * mh * ih2)
 
 
-@njit
+@njit(fastmath={'nsz', 'arcp', 'contract', 'afn', 'reassoc'})
 def _batch_kernel(lin, w, c, w2k, xk, pexp, out):
     """
     Accumulate the six spectral integrals of each row of ``lin``.
@@ -245,22 +252,24 @@ def _batch_kernel(lin, w, c, w2k, xk, pexp, out):
             lin[i, 7], lin[i, 8], lin[i, 9], lin[i, 10], lin[i, 11], lin[i, 12], lin[i, 13],
             lin[i, 14])
         b = 2.0 * t + a
-        acc = np.zeros(6)
+        s_aw = s_floor = s_seat = s_travel = m2_aw = m2_travel = 0.0
         for j in range(w.shape[0]):
             ys2, ya2, hs2, ht2 = _point(w[j], kt, ct, ks, cs, kh, ch, mu, ms, mh, ju, js, s,
                                         a1, t, a)
             g = 0.0 if pexp == 0.0 else (1.0 + (xk[j] * b) ** 2) ** -pexp
-            w4 = w[j] ** 4
-            q = c[j] * ((1.0 + g) * ys2 + (1.0 - g) * ya2) * w4  # |Y|² ω⁴ Gz quadrature
+            wj2 = w[j] * w[j]
+            q = c[j] * ((1.0 + g) * ys2 + (1.0 - g) * ya2) * (wj2 * wj2)  # floor acc
             seat = q * hs2
-            acc[0] += seat * w2k[j]
-            acc[1] += q * w2k[j]
-            acc[2] += seat
-            acc[3] += q * ht2
-            acc[4] += seat * w2k[j] * w[j] * w[j]
-            acc[5] += q * ht2 * w[j] * w[j]
-        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = acc[0], acc[1], acc[2], acc[3]
-        out[i, 4], out[i, 5] = acc[4], acc[5]
+            weighted = seat * w2k[j]
+            travel = q * ht2
+            s_aw += weighted
+            s_floor += q * w2k[j]
+            s_seat += seat
+            s_travel += travel
+            m2_aw += weighted * wj2
+            m2_travel += travel * wj2
+        out[i, 0], out[i, 1], out[i, 2] = s_aw, s_floor, s_seat
+        out[i, 3], out[i, 4], out[i, 5] = s_travel, m2_aw, m2_travel
 
 
 def _batch_numpy(lin, w, c, w2k, xk, pexp, out, chunk=2048):
@@ -270,14 +279,10 @@ def _batch_numpy(lin, w, c, w2k, xk, pexp, out, chunk=2048):
         ys2, ya2, hs2, ht2 = _point(w, *cols)
         g = 0.0 if pexp == 0.0 else (1.0 + (xk * (2.0 * cols[13] + cols[14])) ** 2) ** -pexp
         q = c * ((1.0 + g) * ys2 + (1.0 - g) * ya2) * w ** 4
-        seat = q * hs2
-        o = out[i0:i0 + chunk]
-        o[:, 0] = (seat * w2k).sum(axis=1)
-        o[:, 1] = (q * w2k).sum(axis=1)
-        o[:, 2] = seat.sum(axis=1)
-        o[:, 3] = (q * ht2).sum(axis=1)
-        o[:, 4] = (seat * w2k * w * w).sum(axis=1)
-        o[:, 5] = (q * ht2 * w * w).sum(axis=1)
+        seat, travel = q * hs2, q * ht2
+        out[i0:i0 + chunk] = np.stack([seat @ w2k, q @ w2k, seat.sum(axis=1),
+                                       travel.sum(axis=1), seat @ (w2k * w * w),
+                                       travel @ (w * w)], axis=1)
 
 
 def _packed_designs(designs) -> np.ndarray:
