@@ -20,9 +20,10 @@ every field of the linear model (tyre, suspension and seat stiffness and damping
 masses and inertias, S, a1, T, A) log-uniform in [default / 10, default x 10], inside the
 parameter table's ranges. Class C at 25 m/s, Löhe-Zehelein coherence at each design's own
 2T + A. Prints, in one run: the compile/cache-load time (apart), ``spectral_batch`` on 1 and on
-all threads, a plain loop of ``spectral_response`` over LOOP (default 200) of the designs
-scaled to N (said so), their agreement and ratio, and the cost and accuracy versus n_freq
-(accuracy against n_freq = 16,000 on 2,000 of the designs).
+all threads, the same for seat-only designs (k_h, C_h, m_h from the sample, the rest the
+defaults: one track separation), a plain loop of ``spectral_response`` over LOOP (default
+200) of the designs scaled to N (said so), their agreement and ratio, and the cost and
+accuracy versus n_freq (accuracy against n_freq = 16,000 on 2,000 of the designs).
 """
 
 import os
@@ -71,6 +72,12 @@ def main(n=100_000, n_loop=200):
           f'{n / t_all:9.0f} designs/s  {t_all / n * 1e6:6.2f} us/design')
     print(f'  spectral_batch, n_freq={nf}, 1 thread:  {t_one:6.2f} s  {n / t_one:9.0f} '
           f'designs/s  (threads: {t_one / t_all:.2f}x)')
+    seat = np.tile(Params().as_array(), (n, 1))
+    seat[:, [FIELD_INDEX[k] for k in ('k_h', 'C_h', 'm_h')]] = P[:, [
+        FIELD_INDEX[k] for k in ('k_h', 'C_h', 'm_h')]]
+    _, t_seat = timed(spectral_batch, seat, n_freq=nf)
+    print(f'  spectral_batch, n_freq={nf}, seat-only designs (one track layout, the coherence '
+          f'computed once): {t_seat:6.2f} s  {n / t_seat:9.0f} designs/s')
     idx = np.random.default_rng(1).choice(n, n_loop, replace=False)
     params = [Params(**dict(zip(FIELD_NAMES, P[i]))) for i in idx]
     spectral_response(params[0], n_freq=nf)

@@ -157,9 +157,14 @@ def _random_designs(n, seed=0, spread=1.0):
     {'road_class': '', 'gd0': 3e-5, 'coherence': 'independent', 'band': (0.05, 1.0)},
     {'weighting': lambda f: weighting_response('Wd', f), 'n_freq': 64},
 ])
-def test_batch_equals_spectral_response_for_each_design(kw):
+@pytest.mark.parametrize('shared_tracks', [False, True])
+def test_batch_equals_spectral_response_for_each_design(kw, shared_tracks):
     P = _random_designs(24, seed=len(kw))
-    assert len(np.unique(2.0 * P[:, FIELD_INDEX['T']] + P[:, FIELD_INDEX['A']])) == len(P)
+    sep = 2.0 * P[:, FIELD_INDEX['T']] + P[:, FIELD_INDEX['A']]
+    assert len(np.unique(sep)) == len(P)  # mixed T and A
+    if shared_tracks:  # three track layouts: the coherence table path
+        for k in ('T', 'A'):
+            P[:, FIELD_INDEX[k]] = P[np.arange(24) % 3, FIELD_INDEX[k]]
     b = spectral_batch(P, chunk=5, **kw)  # several thread tasks
     for i, row in enumerate(P):
         r = spectral_response(Params(**dict(zip(spectral.FIELD_NAMES, row))), **kw)
@@ -195,10 +200,19 @@ def test_one_design_params_or_array_workers_and_numpy_path_agree():
     args = (2.0 * math.pi * 25.0 * n, np.linspace(1e-9, 2e-9, 100), np.full(100, 0.7),
             n * 2.0, 1.3)
     lin = np.ascontiguousarray(P[:, spectral._COLUMNS])
+    none, gi = np.zeros((0, 100)), np.zeros(40, dtype=np.int64)
     jit, ref = np.zeros((40, 6)), np.zeros((40, 6))
-    spectral._batch_kernel(lin, *args, jit)
-    spectral._batch_numpy(lin, *args, ref, chunk=16)
+    spectral._batch_kernel(lin, *args, none, gi, jit)
+    spectral._batch_numpy(lin, *args, none, gi, ref, chunk=16)
     np.testing.assert_allclose(jit, ref, rtol=1e-12)
+    # A coherence table (shared separations) gives the same as computing it per design.
+    b = 2.0 * lin[:, 13] + lin[:, 14]
+    table = (1.0 + (args[3][None, :] * b[:, None]) ** 2) ** -args[4]
+    gi = np.arange(40, dtype=np.int64)
+    for run in (spectral._batch_kernel, spectral._batch_numpy):
+        out = np.zeros((40, 6))
+        run(lin, *args, table, gi, out)
+        np.testing.assert_allclose(out, jit, rtol=1e-12)
 
 
 def test_seat_on_a_rigid_massless_truck_is_the_base_excited_oscillator():
