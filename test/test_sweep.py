@@ -213,12 +213,14 @@ def test_interrupted_sweep_resumes_redoing_at_most_one_batch(tmp_path):
     out = tmp_path / 'cut'
     with pytest.raises(Interrupt):
         sw.run_sweep(SPACE, IMPACT, out, designs=6, batch_size=2, on_batch=stop)
-    assert len(list((out / 'batches').glob('*.parquet'))) == 2
+    kept = len(list((out / 'batches').glob('*.parquet')))
+    assert kept >= 2  # the two finished ones (and one still running when interrupted)
     assert not (out / 'results.parquet').exists()
     with pytest.raises(FileExistsError, match='--resume'):
         sw.run_sweep(SPACE, IMPACT, out, designs=6, batch_size=2)
     res = sw.run_sweep(SPACE, IMPACT, out, designs=6, batch_size=2, resume=True)
-    assert (res.stats['computed'], res.stats['reused']) == (1, 2)
+    assert (res.stats['computed'], res.stats['reused']) == (3 - kept, kept)
+    assert res.stats['computed'] <= 1
     pd.testing.assert_frame_equal(res.frame, full.frame)
     victim = sorted((out / 'batches').glob('*.parquet'))[0]
     victim.unlink()

@@ -102,7 +102,8 @@ DEFAULT_TRAVEL = {('impact', 'time'): 'seat_travel_excursion_m',
                   ('road', 'spectral'): 'seat_travel_peak_gauss_m'}
 #: Batch sizing: a task should take at least this long (scheduling overhead stays small).
 TARGET_TASK_S = 2.0
-MIN_BATCH = 8
+#: ... unless that leaves fewer tasks than this (every worker of a small cluster gets work).
+MIN_TASKS = 8
 #: Estimated cost per design and second of horizon [s] (2-core machine, one thread).
 COST_PER_S = {'radau': 2e-4, 'fixed': 8e-3}
 #: Estimated cost of one spectral design [s] (independent of the duration).
@@ -503,9 +504,15 @@ def batch_key(index: Sequence[int], rows: np.ndarray, names: Sequence[str],
 
 
 def default_batch_size(scenario: Scenario, n_designs: int) -> int:
-    """Designs per batch so that one task takes >= :data:`TARGET_TASK_S` (at least 8)."""
-    per = max(scenario.cost_per_design(), 1e-9)
-    return int(min(max(MIN_BATCH, math.ceil(TARGET_TASK_S / per)), max(n_designs, 1)))
+    """
+    Designs per batch: a task takes >= :data:`TARGET_TASK_S`, unless that leaves < 8 tasks.
+
+    Depends only on the scenario and the number of designs (never on where the sweep runs),
+    so the batches, and their hashes, are the same in-process and on any cluster.
+    """
+    per = max(scenario.cost_per_design(), 1e-12)
+    size = min(math.ceil(TARGET_TASK_S / per), math.ceil(n_designs / MIN_TASKS))
+    return int(max(1, size))
 
 
 def _write_atomic(frame, path: Path) -> None:
@@ -540,6 +547,28 @@ def _client(workers: int | None, scheduler: str | None):
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                            dashboard_address=None, silence_logs=40)
     return Client(cluster), cluster
+
+
+def _in_process(todo, names, scenario, finished, bdir) -> None:
+    """Run the batches on a thread pool (the kernels release the GIL), all CPUs busy."""
+    from concurrent.futures import as_completed, ThreadPoolExecutor
+
+    cpus = os.cpu_count() or 1
+    pool_n = max(1, min(cpus, len(todo)))
+    threads = max(1, cpus // pool_n)  # one batch alone gets every CPU
+    with ThreadPoolExecutor(max_workers=pool_n) as pool:
+        futs = {pool.submit(evaluate_batch, idx, rows, names, scenario, threads): key
+                for idx, rows, key in todo}
+        try:
+            for fut in as_completed(futs):
+                finished(fut.result(), futs.pop(fut))
+        except BaseException:  # batches already running finish and are kept
+            for fut in futs:
+                fut.cancel()
+            for fut, key in futs.items():
+                if not fut.cancelled() and fut.exception() is None:
+                    _write_atomic(fut.result(), bdir / f'{key}.parquet')
+            raise
 
 
 def run_sweep(space: Sequence[SweepParam], scenario: Scenario, out: str | os.PathLike,
@@ -618,13 +647,20 @@ def run_sweep(space: Sequence[SweepParam], scenario: Scenario, out: str | os.Pat
 
             futs = {client.submit(evaluate_batch, idx, rows, names, scenario, 1, pure=False):
                     key for idx, rows, key in todo}
-            for fut in as_completed(futs):
-                finished(fut.result(), futs[fut])
+            try:
+                for fut in as_completed(futs):
+                    finished(fut.result(), futs.pop(fut))
+            except BaseException:  # keep what is already done, drop the rest
+                for fut, key in list(futs.items()):
+                    if fut.status == 'finished':
+                        _write_atomic(fut.result(), bdir / f'{key}.parquet')
+                    else:
+                        fut.cancel()
+                raise
             stats['sweep_s'] = time.perf_counter() - t1
         else:
             t1 = time.perf_counter()
-            for idx, rows, key in todo:
-                finished(evaluate_batch(idx, rows, names, scenario), key)
+            _in_process(todo, names, scenario, finished, bdir)
             stats['sweep_s'] = time.perf_counter() - t1
     finally:
         if client is not None:
