@@ -55,29 +55,30 @@ def load():
 
 
 def timed(fun, *args, **kw):
-    t0 = time.perf_counter()
+    """Return ``(result, wall s, process CPU s)``; CPU time is what a shared machine hides."""
+    t0, c0 = time.perf_counter(), time.process_time()
     out = fun(*args, **kw)
-    return out, time.perf_counter() - t0
+    return out, time.perf_counter() - t0, time.process_time() - c0
 
 
 def main(n=100_000, n_loop=200):
     print(f'{n} designs, class C, 25 m/s, {os.cpu_count()} CPUs, {load()}')
     P = random_designs(n)
-    _, t_compile = timed(spectral_batch, P[:2])
+    _, t_compile, _ = timed(spectral_batch, P[:2])
     print(f'  compile / cache load (first call, 2 designs): {t_compile:.2f} s (excluded)')
     nf = spectral.BATCH_N_FREQ
-    ref, t_all = timed(spectral_batch, P, n_freq=nf)
-    _, t_one = timed(spectral_batch, P, n_freq=nf, workers=1)
+    ref, t_all, c_all = timed(spectral_batch, P, n_freq=nf)
+    _, t_one, c_one = timed(spectral_batch, P, n_freq=nf, workers=1)
     print(f'  spectral_batch, n_freq={nf}, {os.cpu_count()} threads: {t_all:6.2f} s  '
-          f'{n / t_all:9.0f} designs/s  {t_all / n * 1e6:6.2f} us/design')
+          f'{n / t_all:9.0f} designs/s  {t_all / n * 1e6:6.2f} us/design  (CPU {c_all:.2f} s)')
     print(f'  spectral_batch, n_freq={nf}, 1 thread:  {t_one:6.2f} s  {n / t_one:9.0f} '
-          f'designs/s  (threads: {t_one / t_all:.2f}x)')
+          f'designs/s  (CPU {c_one:.2f} s; threads: {t_one / t_all:.2f}x wall)')
     seat = np.tile(Params().as_array(), (n, 1))
     seat[:, [FIELD_INDEX[k] for k in ('k_h', 'C_h', 'm_h')]] = P[:, [
         FIELD_INDEX[k] for k in ('k_h', 'C_h', 'm_h')]]
-    _, t_seat = timed(spectral_batch, seat, n_freq=nf)
+    _, t_seat, c_seat = timed(spectral_batch, seat, n_freq=nf)
     print(f'  spectral_batch, n_freq={nf}, seat-only designs (one track layout, the coherence '
-          f'computed once): {t_seat:6.2f} s  {n / t_seat:9.0f} designs/s')
+          f'computed once): {t_seat:6.2f} s  {n / t_seat:9.0f} designs/s  (CPU {c_seat:.2f} s)')
     idx = np.random.default_rng(1).choice(n, n_loop, replace=False)
     params = [Params(**dict(zip(FIELD_NAMES, P[i]))) for i in idx]
     spectral_response(params[0], n_freq=nf)
@@ -98,13 +99,13 @@ def main(n=100_000, n_loop=200):
     sub = P[:2000]
     fine = spectral_batch(sub, n_freq=16000)
     for k in (50, 100, 200, 300, 500, 1000, 2000):
-        _, t = timed(spectral_batch, P, n_freq=k)
+        _, t, c = timed(spectral_batch, P, n_freq=k)
         e = {key: np.abs(spectral_batch(sub, n_freq=k)[key] / fine[key] - 1.0)
              for key in ('a_w', 'travel_rms')}
         text = '  '.join(f'{key} {np.median(v):.1e} / {np.quantile(v, 0.99):.1e} / '
                          f'{v.max():.1e}' for key, v in e.items())
-        print(f'    n_freq={k:5d}: {t:6.2f} s  {t / (n * k) * 1e9:5.1f} ns per design and '
-              f'frequency  {text}')
+        print(f'    n_freq={k:5d}: {t:6.2f} s (CPU {c:6.2f} s, {c / (n * k) * 1e9:5.1f} ns per '
+              f'design and frequency)  {text}')
     print(f'  end: {load()}')
 
 
