@@ -15,23 +15,104 @@
 """
 ``truckseat-study control``: active seat laws against the passive seat on ISO 8608 roads.
 
-Not implemented yet (issue 12).
+Runs :func:`truckseat_ros.analysis.control_study.run_control_study` and writes
+``OUT/report.md``, ``report.json``, ``results.csv`` and the PSD and transmissibility figures.
 """
 
 from __future__ import annotations
 
 from . import common
-from .common import EXIT_USAGE
+from .common import EXIT_OK, EXIT_USAGE
 
-HELP = 'not implemented yet (issue 12): active seat study'
+HELP = ('active seat laws against the passive seat on ISO 8608 roads: seat a_w, VDV, A(8), '
+        'SEAT, travel, force, power (issue 12)')
 
 
 def add_arguments(parser) -> None:
     """Add the subcommand's options to ``parser``."""
     parser.add_argument('-o', '--output', required=True, metavar='OUT')
+    parser.add_argument('--quick', action='store_true',
+                        help='30 s, 1 seed, class C at 90 km/h (a short check)')
+    parser.add_argument('--laws', metavar='L,...',
+                        help='laws (default skyhook,lqr,wk_lqr,sliding_mode); the passive seat '
+                             'is always run')
+    parser.add_argument('--seats', metavar='S,...', default='paper,air',
+                        help='paper (0.5 Hz) and/or air (1.5 Hz); default both')
+    parser.add_argument('--classes', metavar='B,C,...', help='ISO 8608 classes (default B,C,D)')
+    parser.add_argument('--speeds-kmh', metavar='V,...', help='speeds, km/h (default 60,90)')
+    parser.add_argument('--duration', type=float, metavar='S', help='per run, s (default 600)')
+    parser.add_argument('--seeds', type=int, metavar='N', help='road seeds 0..N-1 (default 3)')
+    parser.add_argument('--lag', type=float, metavar='S',
+                        help='actuator first-order lag, s (default 0.01)')
+    parser.add_argument('--max-force', type=float, metavar='N',
+                        help='actuator and law saturation, N (default 1000)')
+    parser.add_argument('--workers', type=int, default=2, metavar='N',
+                        help='worker processes (default 2)')
+    parser.add_argument('--no-progress', action='store_true', help='no progress bar')
+
+
+def _list(text, what, allowed):
+    items = [t.strip() for t in text.split(',') if t.strip()]
+    bad = [t for t in items if t not in allowed]
+    if bad or not items:
+        raise ValueError(f'{what} {text!r} rejected: allowed {", ".join(allowed)}, '
+                         'comma separated')
+    return tuple(items)
 
 
 def run(args) -> int:
     """Run the subcommand; return the exit code."""
-    common.err('truckseat-study', 'control: not implemented yet')
-    return EXIT_USAGE
+    import csv
+
+    from truckseat_ros.analysis import control_study as cs
+    from truckseat_ros.core.road_surface import ISO_CLASSES
+
+    prog = 'truckseat-study'
+    given = {'classes': cs.CLASSES, 'speeds_kmh': cs.SPEEDS_KMH,
+             'duration_s': cs.DURATION_S, 'seeds': cs.SEEDS,
+             **(cs.QUICK if args.quick else {})}
+    try:
+        laws = _list(args.laws, '--laws', cs.LAWS) if args.laws else cs.LAWS
+        seats = _list(args.seats, '--seats', cs.SEATS)
+        classes = (_list(args.classes.upper(), '--classes', ISO_CLASSES) if args.classes
+                   else given['classes'])
+        if args.speeds_kmh:
+            try:
+                speeds = tuple(float(v) for v in args.speeds_kmh.split(',') if v.strip())
+            except ValueError:
+                raise ValueError(f'--speeds-kmh {args.speeds_kmh!r} rejected: allowed numbers '
+                                 'in (0, 300] km/h, comma separated') from None
+        else:
+            speeds = given['speeds_kmh']
+    except ValueError as exc:
+        common.err(prog, f'control: {exc}')
+        return EXIT_USAGE
+    duration = given['duration_s'] if args.duration is None else args.duration
+    seeds = given['seeds'] if args.seeds is None else args.seeds
+    lag = cs.LAG_S if args.lag is None else args.lag
+    max_force = cs.MAX_FORCE if args.max_force is None else args.max_force
+    out = common.out_dir(prog, args.output, 'cannot create')
+    if out is None:
+        return EXIT_USAGE
+    bar = common.bar(len(seats) * len(classes) * max(seeds, 0), 'roads', not args.no_progress,
+                     'road')
+    try:
+        report, spectra = cs.run_control_study(seats, laws, classes, speeds, duration, seeds,
+                                               lag, max_force, args.workers,
+                                               progress=bar.update)
+    except ValueError as exc:
+        common.err(prog, f'control: {exc}')
+        return EXIT_USAGE
+    finally:
+        bar.close()
+    common.save_figures(out, cs.control_figures(report, spectra), 100)
+    common.write_json(out / 'report.json', report)
+    (out / 'report.md').write_text(cs.render_control_markdown(report))
+    with open(out / 'results.csv', 'w', newline='') as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(report['runs'][0]))
+        writer.writeheader()
+        writer.writerows(report['runs'])
+    common.err(prog, f'wrote {out}/report.md, report.json, results.csv and '
+               f'{len(report["figures"])} figures: {len(report["runs"])} runs in '
+               f'{report["wall_time_s"]:.1f} s wall')
+    return EXIT_OK

@@ -1,0 +1,458 @@
+# Copyright 2026 truckseat_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The controller study: the passive seat against every control law on ISO 8608 roads (issue 12).
+
+One job is one (seat, road class, seed): the road is generated once
+(:func:`~truckseat_ros.core.road_surface.make_road`) and driven at every speed by the passive
+seat and by each law. Every law runs through the node's code path
+(:func:`run_closed_loop_inprocess`): the simulator's :class:`~truckseat_ros.core.engine.SimEngine`
+with the node's actuator saturation and first-order lag, and
+:class:`~truckseat_ros.core.control.Controller` called once per 10 ms publish period with
+:func:`~truckseat_ros.core.control.measure` of the published state, its command stamped with
+that state's stamp (applied from that tick on, as in lockstep). Scores are the road study's
+(:func:`~.comfort.comfort_summary` of the 1 kHz seat and seat-mounting-point accelerations
+after ``settle_s``). :func:`run_control_study` runs the jobs in a process pool;
+``truckseat-study control`` writes the files. Settings and findings: docs/control.md.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from concurrent.futures import as_completed, ProcessPoolExecutor
+import math
+import time
+from typing import Any
+
+import numpy as np
+from truckseat_ros.core import Params
+from truckseat_ros.core.control import Controller, LQR, measure, Skyhook, SlidingMode, WkLQR
+from truckseat_ros.core.engine import SimEngine
+from truckseat_ros.core.names import N_STATES
+from truckseat_ros.core.road_surface import ISO_CLASSES, make_road
+
+from . import report as rp
+from .comfort import comfort_summary
+from .plots import figure, finish, panel, plot_psd
+
+__all__ = [
+    'CONTROL_STUDY_SCHEMA', 'LAW_DEFAULTS', 'LAWS', 'METRICS', 'QUICK', 'SEATS', 'control_figures',
+    'law_for', 'render_control_markdown', 'run_closed_loop_inprocess', 'run_control_case',
+    'run_control_study', 'scores', 'seat_params', 'tune_law',
+]
+
+CONTROL_STUDY_SCHEMA = 'truckseat_ros.analysis.control_study/1'
+TICK_S = 1e-3
+PERIOD_TICKS = 10  #: the node's publish period (100 Hz) in ticks
+SHIFT_S = 8 * 3600.0
+SETTLE_S = 10.0
+WELCH_NPERSEG = 2 ** 13
+PSD_BAND_HZ = (0.2, 50.0)
+#: Full study.
+CLASSES = ('B', 'C', 'D')
+SPEEDS_KMH = (60.0, 90.0)
+DURATION_S = 600.0
+SEEDS = 3
+LAG_S = 0.01
+MAX_FORCE = 1000.0
+TUNE_SEED = 99  #: the road tune_law uses (not a study seed)
+LAWS = ('skyhook', 'lqr', 'wk_lqr', 'sliding_mode')
+SEATS = ('paper', 'air')
+#: ``--quick``: what changes from the full study.
+QUICK = {'classes': ('C',), 'speeds_kmh': (90.0,), 'duration_s': 30.0, 'seeds': 1}
+#: The realistic air seat (named assumption): 1.5 Hz on the 100 kg seat, damping ratio 0.25,
+#: linear spring and damper (the paper's cubic terms off).
+AIR_SEAT_HZ = 1.5
+AIR_SEAT_ZETA = 0.25
+#: The study's gains per seat: skyhook and wk_lqr tuned by :func:`tune_law` (linear model,
+#: class C, 90 km/h, road seed 99, peak travel <= 1.1x passive; docs/control.md), rounded to
+#: two figures; lqr (raw acceleration) and sliding_mode keep the core's defaults.
+LAW_DEFAULTS = {
+    'paper': {'skyhook': {'c_sky': 280.0, 'washout_hz': 0.1},
+              'wk_lqr': {'q_travel': 180.0, 'r_force': 1e-7, 'q_vel': 0.0, 'floor_hz': 1.9}},
+    'air': {'skyhook': {'c_sky': 2700.0, 'washout_hz': 0.1},
+            'wk_lqr': {'q_travel': 140.0, 'r_force': 1e-7, 'q_vel': 0.0, 'floor_hz': 1.9}},
+}
+#: Per-run figures: key, unit, label.
+METRICS = (
+    ('seat_a_w_m_s2', 'm/s²', 'seat a_w (Wk)'),
+    ('seat_vdv_m_s1_75', 'm/s^1.75', 'seat VDV of the record'),
+    ('seat_vdv_8h_m_s1_75', 'm/s^1.75', 'seat VDV for 8 h'),
+    ('a8_m_s2', 'm/s²', 'A(8), 8 h'),
+    ('seat_value', '1', 'SEAT'),
+    ('floor_a_w_m_s2', 'm/s²', 'floor a_w (Wk)'),
+    ('travel_peak_m', 'm', 'peak travel'),
+    ('travel_rms_m', 'm', 'r.m.s. travel'),
+    ('force_peak_n', 'N', 'peak force'),
+    ('force_rms_n', 'N', 'r.m.s. force'),
+    ('power_abs_w', 'W', 'mean |F v_rel|'),
+    ('power_net_w', 'W', 'mean F v_rel'),
+)
+
+
+def seat_params(seat: str) -> Params:
+    """Return the model of ``seat``: ``'paper'`` (0.5 Hz, ζ 0.63) or ``'air'`` (1.5 Hz, ζ 0.25)."""
+    if seat == 'paper':
+        return Params()
+    if seat == 'air':
+        m = Params().m_h
+        k = m * (2.0 * math.pi * AIR_SEAT_HZ) ** 2
+        return Params(k_h=k, C_h=2.0 * AIR_SEAT_ZETA * math.sqrt(k * m), r1_h=0.0, q1_h=0.0)
+    raise ValueError(f"seat = {seat!r} rejected: allowed one of {', '.join(SEATS)}")
+
+
+def law_for(name: str, seat: str, lag_s: float = LAG_S, max_force: float = MAX_FORCE):
+    """Return law ``name`` (:data:`LAWS`) for ``seat`` with :data:`LAW_DEFAULTS`; passive: None."""
+    params = seat_params(seat)
+    if name == 'passive':
+        return None
+    if name == 'skyhook':
+        return Skyhook(max_force=max_force, **LAW_DEFAULTS[seat]['skyhook'])
+    if name == 'lqr':
+        return LQR.design(params, max_force=max_force)
+    if name == 'wk_lqr':
+        return WkLQR.design(params, lag_s=lag_s, max_force=max_force,
+                            **LAW_DEFAULTS[seat]['wk_lqr'])
+    if name == 'sliding_mode':
+        return SlidingMode(params=params, max_force=max_force)
+    raise ValueError(f"law = {name!r} rejected: allowed passive, {', '.join(LAWS)}")
+
+
+def run_closed_loop_inprocess(params: Params, law, road, speed: float, duration_s: float,
+                              lag_s: float = LAG_S, max_force: float = MAX_FORCE,
+                              model: str = 'nonlinear') -> dict[str, np.ndarray]:
+    """
+    Drive ``road`` at ``speed`` [m/s] with ``law`` (None: passive) as the node does; series out.
+
+    Engine: 1 ms tick, from rest, ``actuator_max_force = max_force``, ``actuator_time_constant
+    = lag_s``, the default 0.1 s command timeout. Every 10 ms publish period (and at t = 0)
+    the state is measured (:func:`~truckseat_ros.core.control.measure`), the controller
+    answers with ``force(meas, 0.01)`` and the command is queued stamped with that state's
+    stamp, so it applies from that tick on. Returns per tick ``seat_acc``, ``floor_acc``
+    [m/s²]; per period ``t`` [s], ``travel`` [m], ``v_rel`` [m/s] (seat minus floor),
+    ``force`` (applied over the next tick) and ``command`` [N].
+    """
+    e = SimEngine(params, model, int(round(TICK_S * 1e9)), np.zeros(N_STATES),
+                  actuator_max_force=max_force, road=road, speed=speed,
+                  actuator_time_constant=lag_s)
+    c = None if law is None else Controller(law)
+    n = int(round(duration_s / (TICK_S * PERIOD_TICKS)))
+    seat, floor = np.empty(n * PERIOD_TICKS), np.empty(n * PERIOD_TICKS)
+    per = np.empty((n, 5))
+    s = e.sample()
+    dt = TICK_S * PERIOD_TICKS
+    for i in range(n):
+        m = measure(s.x, params)
+        cmd = 0.0
+        if c is not None:
+            cmd = c.force(m, dt)
+            e.queue_force(cmd, s.stamp_ns)
+        s = e.advance(PERIOD_TICKS)
+        seat[i * PERIOD_TICKS:(i + 1) * PERIOD_TICKS] = s.seat_acc
+        floor[i * PERIOD_TICKS:(i + 1) * PERIOD_TICKS] = s.floor_acc
+        m = measure(s.x, params)
+        per[i] = (s.t, m[0] - m[2], m[1] - m[3], s.actuator_force, cmd)
+    return {'seat_acc': seat, 'floor_acc': floor, 't': per[:, 0], 'travel': per[:, 1],
+            'v_rel': per[:, 2], 'force': per[:, 3], 'command': per[:, 4]}
+
+
+def scores(series: dict, settle_s: float = SETTLE_S) -> dict:
+    """Return the :data:`METRICS` and Welch PSDs of one run's series after ``settle_s``."""
+    from scipy.signal import welch
+
+    fs = 1.0 / TICK_S
+    k = int(round(settle_s / TICK_S))
+    seat, floor = series['seat_acc'][k:], series['floor_acc'][k:]
+    keep = series['t'] >= settle_s + TICK_S * PERIOD_TICKS - 0.5 * TICK_S
+    travel, force, v_rel = (series[n][keep] for n in ('travel', 'force', 'v_rel'))
+    s = comfort_summary(seat, fs, exposure_s=SHIFT_S, floor_acc=floor)
+    f, psd_seat = welch(seat, fs, nperseg=WELCH_NPERSEG)
+    psd_floor = welch(floor, fs, nperseg=WELCH_NPERSEG)[1]
+    band = (f >= PSD_BAND_HZ[0]) & (f <= PSD_BAND_HZ[1])
+    power = force * v_rel  # power into the seat's relative motion by the actuator [W]
+    return {'seat_a_w_m_s2': s.a_w, 'seat_vdv_m_s1_75': s.vdv,
+            'seat_vdv_8h_m_s1_75': s.exposure.vdv_exposure, 'a8_m_s2': s.exposure.a8,
+            'seat_value': s.seat, 'floor_a_w_m_s2': s.floor_a_w,
+            'travel_peak_m': float(np.max(np.abs(travel))),
+            'travel_rms_m': float(np.sqrt(np.mean(travel ** 2))),
+            'force_peak_n': float(np.max(np.abs(force))),
+            'force_rms_n': float(np.sqrt(np.mean(force ** 2))),
+            'power_abs_w': float(np.mean(np.abs(power))), 'power_net_w': float(np.mean(power)),
+            'f_hz': f[band], 'psd_seat': psd_seat[band], 'psd_floor': psd_floor[band]}
+
+
+def run_control_case(seat: str, road_class: str, seed: int, laws: Sequence[str] = LAWS,
+                     speeds_kmh: Sequence[float] = SPEEDS_KMH, duration_s: float = DURATION_S,
+                     lag_s: float = LAG_S, max_force: float = MAX_FORCE,
+                     settle_s: float = SETTLE_S, keep_series: bool = False) -> list[dict]:
+    """
+    One road (class, seed) at every speed, passive and every law, for ``seat``; one dict each.
+
+    Each dict holds ``seat``, ``law``, ``road_class``, ``speed_kmh``, ``seed``, the
+    :data:`METRICS`, the PSDs ``f_hz``, ``psd_seat``, ``psd_floor`` and, with
+    ``keep_series``, the raw ``series`` of :func:`run_closed_loop_inprocess`.
+    """
+    params = seat_params(seat)
+    road = make_road(road_class, seed=seed, params=params)
+    out = []
+    for v in speeds_kmh:
+        for name in ('passive', *laws):
+            series = run_closed_loop_inprocess(params, law_for(name, seat, lag_s, max_force),
+                                               road, v / 3.6, duration_s, lag_s, max_force)
+            row = {'seat': seat, 'law': name, 'road_class': road_class, 'speed_kmh': float(v),
+                   'seed': int(seed), **scores(series, settle_s)}
+            if keep_series:
+                row['series'] = series
+            out.append(row)
+    return out
+
+
+def tune_law(seat: str, law: str = 'wk_lqr', road_class: str = 'C', speed_kmh: float = 90.0,
+             duration_s: float = 40.0, seed: int = TUNE_SEED, travel_ratio: float = 1.1,
+             lag_s: float = LAG_S, max_force: float = MAX_FORCE, maxiter: int = 40) -> dict:
+    """
+    Tune a law's gains on the **linear** model (Nelder-Mead, ``scipy.optimize.minimize``).
+
+    Minimises the seat a_w (Wk) relative to the passive seat on one road (``seed`` is not one
+    of the study's seeds) with penalties for a peak travel above ``travel_ratio`` times the
+    passive seat's and a peak force above 90 % of ``max_force``. Parameters (log10):
+    ``wk_lqr``: ``q_travel``, ``floor_hz`` (``r_force`` 1e-7, ``q_vel`` 0); ``skyhook``:
+    ``c_sky`` (washout 0.1 Hz). Returns the tuned values, the objective and the evaluations.
+    """
+    from scipy.optimize import minimize
+
+    from .comfort import weighted_rms
+
+    params = seat_params(seat)
+    road = make_road(road_class, seed=seed, params=params)
+    k = int(round(SETTLE_S / TICK_S))
+
+    def ride(lw):
+        r = run_closed_loop_inprocess(params, lw, road, speed_kmh / 3.6, duration_s, lag_s,
+                                      max_force, model='linear')
+        keep = r['t'] >= SETTLE_S
+        return (weighted_rms(r['seat_acc'][k:], 1 / TICK_S, 'Wk'),
+                np.abs(r['travel'][keep]).max(), np.abs(r['force'][keep]).max())
+
+    aw0, tr0, _ = ride(None)
+    if law == 'wk_lqr':
+        x0, names = (2.0, 0.3), ('q_travel', 'floor_hz')
+
+        def build(x):
+            return WkLQR.design(params, q_travel=10 ** x[0], r_force=1e-7,
+                                floor_hz=10 ** x[1], lag_s=lag_s, max_force=max_force)
+    elif law == 'skyhook':
+        x0, names = (3.3,), ('c_sky',)
+
+        def build(x):
+            return Skyhook(c_sky=10 ** x[0], washout_hz=0.1, max_force=max_force)
+    else:
+        raise ValueError(f"law = {law!r} rejected: allowed 'wk_lqr' or 'skyhook'")
+    evals = []
+
+    def cost(x):
+        aw, tr, fp = ride(build(x))
+        j = aw / aw0 + 10.0 * max(0.0, tr / tr0 - travel_ratio) \
+            + 10.0 * max(0.0, fp / max_force - 0.9)
+        evals.append({'x': [float(v) for v in x], 'a_w_ratio': aw / aw0,
+                      'travel_ratio': tr / tr0, 'force_peak_n': fp, 'cost': j})
+        return j
+
+    res = minimize(cost, np.array(x0), method='Nelder-Mead',
+                   options={'maxiter': maxiter, 'xatol': 0.02, 'fatol': 1e-3})
+    return {'seat': seat, 'law': law, **{n: float(10 ** v) for n, v in zip(names, res.x)},
+            'cost': float(res.fun), 'evaluations': evals}
+
+
+def _check(seats, laws, classes, speeds_kmh, duration_s, seeds, lag_s, max_force, workers,
+           settle_s) -> None:
+    """Raise ValueError naming the first setting outside its allowed range."""
+    n = duration_s / (TICK_S * PERIOD_TICKS)
+    checks = (
+        ('seats', seats, bool(seats) and all(s in SEATS for s in seats),
+         'one or more of ' + ', '.join(SEATS)),
+        ('laws', laws, all(name in LAWS for name in laws), 'any of ' + ', '.join(LAWS)),
+        ('classes', classes, bool(classes) and all(c in ISO_CLASSES for c in classes),
+         'one or more of ' + ', '.join(ISO_CLASSES)),
+        ('speeds_kmh', speeds_kmh, bool(speeds_kmh) and all(
+            math.isfinite(v) and 0 < v <= 300 for v in speeds_kmh), 'values in (0, 300] km/h'),
+        ('settle_s', settle_s, math.isfinite(settle_s) and settle_s >= 0, '>= 0 s'),
+        ('duration_s', duration_s, math.isfinite(duration_s) and abs(n - round(n)) < 1e-6
+         and duration_s >= settle_s + WELCH_NPERSEG * TICK_S,
+         f'a multiple of 0.01 s, at least settle_s + {WELCH_NPERSEG * TICK_S:g} s '
+         '(one Welch segment)'),
+        ('seeds', seeds, isinstance(seeds, int) and seeds >= 1, 'an integer >= 1'),
+        ('lag_s', lag_s, math.isfinite(lag_s) and 0 <= lag_s <= 1, '[0, 1] s'),
+        ('max_force', max_force, math.isfinite(max_force) and 0 < max_force <= 1e6,
+         '(0, 1e6] N'),
+        ('workers', workers, isinstance(workers, int) and workers >= 1, 'an integer >= 1'),
+    )
+    for name, value, ok, allowed in checks:
+        if not ok:
+            raise ValueError(f'{name} = {value!r} rejected: allowed {allowed}')
+
+
+def run_control_study(seats: Sequence[str] = SEATS, laws: Sequence[str] = LAWS,
+                      classes: Sequence[str] = CLASSES, speeds_kmh: Sequence[float] = SPEEDS_KMH,
+                      duration_s: float = DURATION_S, seeds: int = SEEDS, lag_s: float = LAG_S,
+                      max_force: float = MAX_FORCE, workers: int = 2,
+                      settle_s: float = SETTLE_S,
+                      progress: Callable[[int], Any] | None = None) -> tuple[dict, dict]:
+    """
+    Run every (seat, class, seed) job in a pool of ``workers`` processes; (report, spectra).
+
+    ``report`` is JSON-ready: settings, wall time, every run, the cases (seat, law, class,
+    speed) as mean and sample s.d. over the seeds with the a_w change against the passive
+    seat and the peak travel ratio. ``spectra`` maps ``(seat, law, class, speed_kmh)`` to
+    ``(f_hz, seat PSD, floor PSD)`` averaged over the seeds. ``progress(1)`` per job.
+    """
+    laws = tuple(laws)
+    _check(seats, laws, classes, speeds_kmh, duration_s, seeds, lag_s, max_force, workers,
+           settle_s)
+    t0 = time.perf_counter()
+    jobs_args = [(s, c, k) for s in seats for c in classes for k in range(seeds)]
+    if workers == 1:
+        rows = []
+        for a in jobs_args:
+            rows += run_control_case(*a, laws, tuple(speeds_kmh), duration_s, lag_s, max_force,
+                                     settle_s)
+            if progress is not None:
+                progress(1)
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            jobs = [pool.submit(run_control_case, *a, laws, tuple(speeds_kmh), duration_s,
+                                lag_s, max_force, settle_s) for a in jobs_args]
+            for job in as_completed(jobs):
+                job.result()
+                if progress is not None:
+                    progress(1)
+            rows = [r for job in jobs for r in job.result()]
+    wall = time.perf_counter() - t0
+    cases, spectra = [], {}
+    keys = [k for k, _u, _l in METRICS]
+    for seat in seats:
+        for c in classes:
+            for v in map(float, speeds_kmh):
+                base = None
+                for name in ('passive', *laws):
+                    mine = [r for r in rows if (r['seat'], r['law'], r['road_class'],
+                                                r['speed_kmh']) == (seat, name, c, v)]
+                    vals = {k: np.array([r[k] for r in mine], dtype=float) for k in keys}
+                    mean = {k: float(np.mean(a)) for k, a in vals.items()}
+                    base = mean if name == 'passive' else base
+                    cases.append({
+                        'seat': seat, 'law': name, 'road_class': c, 'speed_kmh': v,
+                        'seeds': len(mine), 'mean': mean,
+                        'std': {k: float(np.std(a, ddof=1)) if len(a) > 1 else math.nan
+                                for k, a in vals.items()},
+                        'a_w_change': mean['seat_a_w_m_s2'] / base['seat_a_w_m_s2'] - 1.0,
+                        'vdv_change': mean['seat_vdv_m_s1_75'] / base['seat_vdv_m_s1_75'] - 1.0,
+                        'travel_peak_ratio': mean['travel_peak_m'] / base['travel_peak_m']})
+                    spectra[(seat, name, c, v)] = (
+                        mine[0]['f_hz'], *(np.mean([r[k] for r in mine], axis=0)
+                                           for k in ('psd_seat', 'psd_floor')))
+    report = rp.json_safe({
+        'schema': CONTROL_STUDY_SCHEMA,
+        'settings': {
+            'seats': {s: {'m_h': seat_params(s).m_h, 'k_h': seat_params(s).k_h,
+                          'C_h': seat_params(s).C_h, 'r1_h': seat_params(s).r1_h,
+                          'q1_h': seat_params(s).q1_h} for s in seats},
+            'laws': list(laws), 'classes': list(classes),
+            'speeds_kmh': [float(v) for v in speeds_kmh], 'duration_s': duration_s,
+            'seeds': list(range(seeds)), 'lag_s': lag_s, 'max_force_n': max_force,
+            'settle_s': settle_s, 'tick_s': TICK_S, 'period_s': TICK_S * PERIOD_TICKS,
+            'model': 'nonlinear', 'exposure_s': SHIFT_S, 'welch_nperseg': WELCH_NPERSEG,
+            'gains': {s: LAW_DEFAULTS[s] for s in seats}, 'workers': workers,
+            'power': 'mean of F v_rel (net, > 0: the actuator puts energy into the seat) and '
+                     'of |F v_rel|, F applied force, v_rel seat minus floor velocity, sampled '
+                     'per 10 ms period'},
+        'wall_time_s': wall,
+        'runs': [{k: v for k, v in r.items() if not k.startswith(('f_hz', 'psd_'))}
+                 for r in rows],
+        'cases': cases,
+        'figures': [f'psd_{s}_{c}_{v:g}kmh.png' for s in seats for c in classes
+                    for v in speeds_kmh],
+    })
+    return report, spectra
+
+
+def control_figures(report: dict, spectra: dict) -> dict[str, tuple]:
+    """Return ``{file name: (Figure, data)}``: seat PSDs and transmissibility per case."""
+    st = report['settings']
+    names = ('passive', *st['laws'])
+    figs = {}
+    for seat in st['seats']:
+        for c in st['classes']:
+            for v in st['speeds_kmh']:
+                sp = [spectra[(seat, n, c, v)] for n in names]
+                curves = [(n, f, ps, {'linestyle': '-' if n != 'passive' else '--',
+                                      'color': f'C{k % 10}'})
+                          for k, (n, (f, ps, _pf)) in enumerate(zip(names, sp))]
+                curves.append(('floor', sp[0][0], sp[0][2], {'linestyle': ':', 'color': 'k'}))
+                fig_psd = plot_psd(curves, f_range=PSD_BAND_HZ, title=(
+                    f'Seat acceleration, {seat} seat, class {c}, {v:g} km/h'))
+                fig, axes = figure(size=(7.5, 5.0))
+                lines = [(f, np.sqrt(ps / pf), n, {'linestyle': '-' if n != 'passive' else '--',
+                                                   'color': f'C{k % 10}'}, {'linewidth': 1.0})
+                         for k, (n, (f, ps, pf)) in enumerate(zip(names, sp))]
+                axd = panel(axes[0, 0], 'frequency f [Hz]', 'sqrt(PSD seat / PSD floor) [1]',
+                            '', lines)
+                axes[0, 0].set_xscale('log')
+                axes[0, 0].set_yscale('log')
+                axes[0, 0].set_xlim(*PSD_BAND_HZ)
+                figs[f'psd_{seat}_{c}_{v:g}kmh.png'] = fig_psd
+                figs[f'transmissibility_{seat}_{c}_{v:g}kmh.png'] = finish(
+                    fig, f'Seat/floor transmissibility, {seat} seat, class {c}, {v:g} km/h',
+                    [axd], kind='transmissibility')
+    report['figures'] = sorted(figs)
+    return figs
+
+
+def render_control_markdown(report: dict) -> str:
+    """Render the :func:`run_control_study` report as Markdown."""
+    f, st = rp.format_number, report['settings']
+
+    def cell(case, key):
+        sd = case['std'][key]
+        return f'{f(case["mean"][key])} ± {sd:.2g}' if math.isfinite(sd or math.nan) else \
+            f(case['mean'][key])
+
+    shown = [m for m in METRICS if m[0] not in ('seat_vdv_8h_m_s1_75', 'floor_a_w_m_s2')]
+    seats = '; '.join(f'{s}: m_h {f(p["m_h"])} kg, k_h {f(p["k_h"])} N/m, C_h {f(p["C_h"])} '
+                      f'N s/m, r1_h {f(p["r1_h"])}, q1_h {f(p["q1_h"])}'
+                      for s, p in st['seats'].items())
+    lines = [
+        '# Controller study: active seat laws on ISO 8608 roads', '',
+        f'Seats: {seats}. Nonlinear model, 1 ms tick, from rest; the first '
+        f'{f(st["settle_s"])} s of every run discarded. Actuator: |F| <= '
+        f'{f(st["max_force_n"])} N, first-order lag {f(st["lag_s"])} s; each law called once '
+        f'per {f(st["period_s"])} s period through `Controller.force(measure(...))` as the '
+        f'seat_controller node. Roads: ISO 8608 classes {", ".join(st["classes"])}, seeds '
+        f'{", ".join(map(str, st["seeds"]))}, {f(st["duration_s"])} s per run at '
+        f'{", ".join(f"{v:g}" for v in st["speeds_kmh"])} km/h. Values: mean ± sample s.d. '
+        f'over {len(st["seeds"])} seed(s). Power: {st["power"]}.', '',
+        f'{len(report["runs"])} runs in **{report["wall_time_s"]:.1f} s** wall '
+        f'({st["workers"]} worker processes).', '', '## Cases', '',
+        *rp.md_table(['seat', 'law', 'class', 'speed [km/h]']
+                     + [f'{lab} [{u}]' for _k, u, lab in shown]
+                     + ['a_w change', 'VDV change', 'peak travel / passive'],
+                     [[c['seat'], c['law'], c['road_class'], c['speed_kmh']]
+                      + [cell(c, k) for k, _u, _l in shown]
+                      + [f'{100 * c["a_w_change"]:+.1f} %', f'{100 * c["vdv_change"]:+.1f} %',
+                         f'{c["travel_peak_ratio"]:.2f}'] for c in report['cases']]),
+        '', '## Files', '',
+        '- `results.csv`: one row per run (seat, law, class, speed, seed, every figure above)',
+        *(f'- `{name}`' for name in report['figures']), '']
+    return '\n'.join(lines)
