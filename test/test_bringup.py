@@ -149,11 +149,22 @@ def test_a_signal_stops_every_node_and_closes_the_recording(tmp_path, sig):
         code = run.stop(sig)
     out = run.output
     assert code == 0, out
-    assert 'Traceback' not in out, out
+    assert 'Traceback' not in out and 'fatal' not in out, out
     assert 'stopped at t = ' in out and re.search(r'bag \S+ closed', out), out
     msgs = _read_bag(bag)
     for topic in ('/joint_states', '/seat/force_cmd', '/road_profile', '/clock'):
         assert msgs.get(topic), f'{topic} not recorded: {sorted(msgs)}'
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_during_start_up_is_a_clean_stop(sig):
+    run = Run('--road')
+    try:
+        run.wait_for('truckseat_sim 0.')  # the simulator exists, the other nodes do not yet
+    finally:
+        code = run.stop(sig)
+    assert code == 0, run.output
+    assert 'Traceback' not in run.output and 'fatal' not in run.output, run.output
 
 
 def test_a_node_that_fails_to_start_is_named_and_the_exit_code_is_not_zero(tmp_path):

@@ -41,12 +41,15 @@ from collections import Counter
 from collections.abc import Sequence
 import gc
 import os
+import signal
 import sys
+import threading
 import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 #: Node names (each node's own default), by the key bring-up uses for it.
@@ -63,6 +66,8 @@ QUIET_S = 0.3
 DRAIN_MAX_S = 5.0
 #: Longest wait for the nodes' subscriptions to match their publishers at start-up [s].
 MATCH_TIMEOUT_S = 10.0
+#: Longest time a SIGINT/SIGTERM waits for its handler while the executor sleeps [s].
+SIGNAL_POLL_S = 0.1
 
 
 class StartError(RuntimeError):
@@ -229,11 +234,7 @@ class Bringup:
                 return SeatControllerNode(parameter_overrides=overrides)
             from .record_node import RecordNode
             return RecordNode(parameter_overrides=overrides)
-        except ExternalShutdownException:
-            raise
         except Exception as e:  # noqa: BLE001 - any failure: name the node
-            if not rclpy.ok():
-                raise ExternalShutdownException() from e  # a signal during start-up
             raise StartError(f'{LABELS[key]} ({NODE_NAMES[key]}) failed to start: '
                              f'{type(e).__name__}: {e}') from e
 
@@ -242,7 +243,8 @@ class Bringup:
         """Return the simulator node."""
         return self.nodes['sim']
 
-    def wait_matched(self, timeout: float = MATCH_TIMEOUT_S) -> list[str]:
+    def wait_matched(self, stop: threading.Event,
+                     timeout: float = MATCH_TIMEOUT_S) -> list[str]:
         """
         Wait until every subscription of a node here is matched with the publishers here.
 
@@ -257,7 +259,7 @@ class Bringup:
         while True:
             missing = sorted({s.topic_name for s in subs
                               if s.get_publisher_count() < pubs[s.topic_name]})
-            if not missing or time.monotonic() >= end or not rclpy.ok():
+            if not missing or time.monotonic() >= end or stop.is_set():
                 return missing
             self.executor.spin_once(timeout_sec=0.01)
 
@@ -271,8 +273,6 @@ class Bringup:
         gc.freeze()
         if sim.get_parameter('lock_memory').value:
             lock_memory(sim.get_logger())
-        if not rclpy.ok():
-            raise ExternalShutdownException()
         sim.start()
         cpu = sim.get_parameter('cpu_affinity').value
         if (cpu >= 0 and hasattr(os, 'sched_getaffinity') and cpu in os.sched_getaffinity(0)
@@ -283,12 +283,13 @@ class Bringup:
             if moved:
                 sim.get_logger().info(f'{moved} other threads kept off CPU {cpu}')
 
-    def spin(self) -> None:
-        """Serve callbacks until the simulator is done or the context is shut down."""
+    def spin(self, stop: threading.Event) -> None:
+        """Serve callbacks until the simulator is done or ``stop`` is set (a signal)."""
         sim = self.sim
-        while rclpy.ok() and not sim.done:
-            # wakes when a callback is due or the simulator ends (its done_guard)
-            self.executor.spin_once(timeout_sec=5.0)
+        while not stop.is_set() and rclpy.ok() and not sim.done:
+            # wakes when a callback is due or the simulator ends (its done_guard); the
+            # timeout bounds how long a signal waits for its handler to run
+            self.executor.spin_once(timeout_sec=SIGNAL_POLL_S)
 
     def drain(self) -> None:
         """Spin until the recorder has received nothing for :data:`QUIET_S` (bounded)."""
@@ -343,28 +344,33 @@ def main(args: Sequence[str] | None = None) -> int:
         opts = parse_options(remove_ros_args(argv)[1:])
     except SystemExit as e:
         return int(e.code or 0)
-    rclpy.init(args=argv)
+    # SIGINT/SIGTERM only set `stop`: the loop then ends between callbacks and every node is
+    # closed with the context still valid (rclpy's own handler shuts the context down under
+    # the callbacks running at that moment, which then fail)
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    stop = threading.Event()
+    previous = {sig: signal.signal(sig, lambda *_: stop.set())
+                for sig in (signal.SIGINT, signal.SIGTERM)}
     # as in the sim executable: the simulation thread's wake-up latency while callbacks run
     sys.setswitchinterval(0.0005)
-    nodes = plan(opts)
     bring = None
     code = 0
     try:
-        bring = Bringup(nodes)
+        bring = Bringup(plan(opts))
         names = [bring.nodes[k].get_name() for k in bring.nodes]
+        log = bring.sim.get_logger()
         for msg in unknown_node_rules(argv, names):
-            bring.sim.get_logger().warning(
-                f'{msg}, which bring-up does not start (its nodes: {", ".join(names)}): '
-                'ignored')
-        missing = bring.wait_matched()
-        if missing:
-            bring.sim.get_logger().warning(
-                f'starting although not yet matched within {MATCH_TIMEOUT_S:g} s: '
-                + ', '.join(missing))
-        bring.start()
-        bring.sim.get_logger().info('bring-up: ' + ', '.join(names) + ' in one process')
-        bring.spin()
-        if rclpy.ok():
+            log.warning(f'{msg}, which bring-up does not start (its nodes: '
+                        f'{", ".join(names)}): ignored')
+        missing = bring.wait_matched(stop)
+        if missing and not stop.is_set():
+            log.warning(f'starting although not yet matched within {MATCH_TIMEOUT_S:g} s: '
+                        + ', '.join(missing))
+        if not stop.is_set():
+            bring.start()
+            log.info('bring-up: ' + ', '.join(names) + ' in one process')
+            bring.spin(stop)
+        if not stop.is_set() and rclpy.ok():
             if bring.reached_duration:
                 bring.drain()
             else:
@@ -380,6 +386,8 @@ def main(args: Sequence[str] | None = None) -> int:
         if bring is not None:
             bring.close()
         rclpy.try_shutdown()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     return code
 
 
