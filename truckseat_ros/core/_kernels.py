@@ -61,7 +61,7 @@ O_XDOT, O_GF, O_D, O_V, O_FS, O_FD = (OUTPUT_SLICES[g].start for g in (
     'xdot', 'generalized_forces', 'deflection', 'deflection_rate', 'spring_force',
     'damper_force'))
 O_E, O_W = OUTPUT_INDEX['energy'], OUTPUT_INDEX['dissipation']
-NX, NQ, NE = N_STATES, len(DOF_NAMES), N_ELEMENTS
+NX, NQ, NE, NU = N_STATES, len(DOF_NAMES), N_ELEMENTS, len(INPUT_NAMES)
 # numba's cache is keyed on this file, not on the values of the constants above: a change of
 # the parameter table or of a name layout alone would leave stale compiled kernels with the
 # old indices. This fingerprint, compiled into layout_stamp(), catches that at import.
@@ -75,9 +75,9 @@ def layout_stamp():
 
 
 @njit
-def element_laws(p, linear):
-    """Per-element law coefficients: rows (k, C, r1, r2, q1, q2), columns elements 0..6."""
-    law = np.zeros((6, NE))
+def element_laws_into(p, linear, law):
+    """Fill ``law`` (6, 7) with the per-element coefficients of :func:`element_laws`."""
+    law[:, :] = 0.0
     for i in range(NE):
         if i < 2:
             idx = (K_S, C_S, R1_S, R2_S, Q1_S, Q2_S)
@@ -87,7 +87,56 @@ def element_laws(p, linear):
             idx = (K_T, C_T, R1_T, R2_T, Q1_T, Q2_T)
         for r in range(2 if linear else 6):
             law[r, i] = p[idx[r]]
+
+
+@njit
+def element_laws(p, linear):
+    """Per-element law coefficients: rows (k, C, r1, r2, q1, q2), columns elements 0..6."""
+    law = np.zeros((6, NE))
+    element_laws_into(p, linear, law)
     return law
+
+
+@njit
+def geometry_into(x, u, p, linear, d, v, G, H, qd):
+    """:func:`geometry` into preallocated ``d``, ``v`` (7,), ``G``, ``H`` (7, 5), ``qd`` (5,)."""
+    xu, xs, xh, tu, ts = x[0], x[2], x[4], x[6], x[8]
+    if linear:
+        su, cu, ss, cs = tu, 1.0, ts, 1.0
+        hsu, hss = 0.0, 0.0
+    else:
+        su, cu, ss, cs = math.sin(tu), math.cos(tu), math.sin(ts), math.cos(ts)
+        hsu, hss = -su, -ss
+    s, a1, t, ta = p[S_], p[A1], p[T_], p[T_] + p[A_]
+    G[:, :] = 0.0
+    G[0, 0], G[0, 1] = -1.0, 1.0
+    G[1, 0], G[1, 1] = -1.0, 1.0
+    G[2, 1], G[2, 2] = -1.0, 1.0
+    for i in range(3, NE):
+        G[i, 0] = 1.0
+    H[:, :] = 0.0
+    for j in range(NQ):
+        qd[j] = x[2 * j + 1]
+    for i in range(NE):
+        # roll lever arms of element i on the axle (bu) and on the body (bs)
+        if i < 2:
+            bu, bs = (-s, s) if i == 0 else (s, -s)
+        elif i == 2:
+            bu, bs = 0.0, -a1
+        else:
+            bu, bs = (ta, t, -t, -ta)[i - 3], 0.0
+        G[i, 3] = bu * cu
+        G[i, 4] = bs * cs
+        H[i, 3] = bu * hsu
+        H[i, 4] = bs * hss
+        d[i] = G[i, 0] * xu + G[i, 1] * xs + G[i, 2] * xh + bu * su + bs * ss
+        acc = 0.0
+        for j in range(NQ):
+            acc += G[i, j] * qd[j]
+        v[i] = acc
+    for i in range(4):
+        d[3 + i] -= u[U_Z + i]
+        v[3 + i] -= u[U_ZD + i]
 
 
 @njit
@@ -97,49 +146,27 @@ def geometry(x, u, p, linear):
 
     ``H[i, k]`` is non-zero only for the roll columns (k = 3, 4); ``v = G q' - z'``.
     """
-    xu, xs, xh, tu, ts = x[0], x[2], x[4], x[6], x[8]
-    if linear:
-        su, cu, ss, cs = tu, 1.0, ts, 1.0
-        hsu, hss = 0.0, 0.0
-    else:
-        su, cu, ss, cs = math.sin(tu), math.cos(tu), math.sin(ts), math.cos(ts)
-        hsu, hss = -su, -ss
-    s, a1, t, ta = p[S_], p[A1], p[T_], p[T_] + p[A_]
-    bu = np.array([-s, s, 0.0, ta, t, -t, -ta])
-    bs = np.array([s, -s, -a1, 0.0, 0.0, 0.0, 0.0])
-    G = np.zeros((NE, NQ))
-    G[0, 0], G[0, 1] = -1.0, 1.0
-    G[1, 0], G[1, 1] = -1.0, 1.0
-    G[2, 1], G[2, 2] = -1.0, 1.0
-    for i in range(3, NE):
-        G[i, 0] = 1.0
-    H = np.zeros((NE, NQ))
     d = np.empty(NE)
     v = np.empty(NE)
-    qd = np.array([x[1], x[3], x[5], x[7], x[9]])
-    for i in range(NE):
-        G[i, 3] = bu[i] * cu
-        G[i, 4] = bs[i] * cs
-        H[i, 3] = bu[i] * hsu
-        H[i, 4] = bs[i] * hss
-        d[i] = G[i, 0] * xu + G[i, 1] * xs + G[i, 2] * xh + bu[i] * su + bs[i] * ss
-        acc = 0.0
-        for j in range(NQ):
-            acc += G[i, j] * qd[j]
-        v[i] = acc
-    for i in range(4):
-        d[3 + i] -= u[U_Z + i]
-        v[3 + i] -= u[U_ZD + i]
+    G = np.empty((NE, NQ))
+    H = np.empty((NE, NQ))
+    geometry_into(x, u, p, linear, d, v, G, H, np.empty(NQ))
     return d, v, G, H
+
+
+@njit
+def element_forces_into(d, v, law, out):
+    """:func:`element_forces` into a preallocated ``out`` (2, 7)."""
+    for i in range(NE):
+        out[0, i] = spring_force(d[i], law[0, i], law[2, i], law[3, i])
+        out[1, i] = damper_force(v[i], law[1, i], law[4, i], law[5, i])
 
 
 @njit
 def element_forces(d, v, law):
     """Spring and damper forces of the seven elements, shape (2, 7): rows spring, damper."""
     out = np.empty((2, NE))
-    for i in range(NE):
-        out[0, i] = spring_force(d[i], law[0, i], law[2, i], law[3, i])
-        out[1, i] = damper_force(v[i], law[1, i], law[4, i], law[5, i])
+    element_forces_into(d, v, law, out)
     return out
 
 
@@ -170,9 +197,9 @@ def generalized_forces(x, u, p, linear):
 
 
 @njit
-def rhs(x, u, p, linear):
+def rhs_into(x, u, p, linear, dx):
     """
-    State derivative ``x' = f(x, u)`` (10,), written out with scalars (no temporaries).
+    State derivative ``x' = f(x, u)`` into a preallocated ``dx`` (10,), with scalars only.
 
     Same equations as :func:`generalized_forces` / :func:`mass_vector` (a test checks both
     against an independent transcription of the paper), in the form the integrator calls
@@ -210,7 +237,6 @@ def rhs(x, u, p, linear):
            + damper_force(xud - t * cut - u[U_ZD + 2], ct, q1t, q2t))
     ft4 = (spring_force(xu - ta * su - u[U_Z + 3], kt, r1t, r2t)
            + damper_force(xud - ta * cut - u[U_ZD + 3], ct, q1t, q2t))
-    dx = np.empty(NX)
     dx[0] = xud
     dx[1] = ((fs1 + fs2) - (ft1 + ft2 + ft3 + ft4)) / p[M_U]
     dx[2] = xsd
@@ -221,29 +247,81 @@ def rhs(x, u, p, linear):
     dx[7] = (s * (fs1 - fs2) + t * (ft3 - ft2) + ta * (ft4 - ft1)) * cu / p[J_U]
     dx[8] = tsd
     dx[9] = (s * (fs2 - fs1) + a1 * fh) * cs / p[J_S]
+
+
+@njit
+def rhs(x, u, p, linear):
+    """State derivative ``x' = f(x, u)`` (10,): :func:`rhs_into` into a new array."""
+    dx = np.empty(NX)
+    rhs_into(x, u, p, linear, dx)
     return dx
 
 
 @njit
-def jacobian(x, u, p, linear):
-    """Analytic Jacobian ``∂f/∂x`` (10, 10) of :func:`rhs`."""
-    d, v, G, H = geometry(x, u, p, linear)
-    law = element_laws(p, linear)
-    m = mass_vector(p)
-    qd = np.array([x[1], x[3], x[5], x[7], x[9]])
-    f = element_forces(d, v, law)
-    kd = np.empty(NE)
-    cd = np.empty(NE)
-    ftot = f[0] + f[1]
+def seat_series(x, u, p, linear):
+    """
+    Seat acceleration, floor acceleration [m/s²] and seat travel [m] of state ``x``.
+
+    ``x_h''`` exactly as :func:`rhs` computes it (the same expressions, so bit-identical),
+    the floor (seat mounting point) ``x_s'' + a1 (cos θ_s θ_s'' - sin θ_s θ_s'²)`` (linear:
+    ``x_s'' + a1 θ_s''``) and the seat spring deflection ``x_h - x_s - a1 sin θ_s`` (linear:
+    ``a1 θ_s``); the tyre forces, which none of them needs, are not evaluated.
+    """
+    xu, xud, xs, xsd, xh, xhd = x[0], x[1], x[2], x[3], x[4], x[5]
+    tu, tud, ts, tsd = x[6], x[7], x[8], x[9]
+    if linear:
+        su, cu, ss, cs = tu, 1.0, ts, 1.0
+        r1s = r2s = q1s = q2s = r1h = r2h = q1h = q2h = 0.0
+    else:
+        su, cu, ss, cs = math.sin(tu), math.cos(tu), math.sin(ts), math.cos(ts)
+        r1s, r2s, q1s, q2s = p[R1_S], p[R2_S], p[Q1_S], p[Q2_S]
+        r1h, r2h, q1h, q2h = p[R1_H], p[R2_H], p[Q1_H], p[Q2_H]
+    s, a1 = p[S_], p[A1]
+    ks, cs_, kh, ch = p[K_S], p[C_S], p[K_H], p[C_H]
+    rel = xs - xu
+    relv = xsd - xud
+    rs = s * (ss - su)
+    rsv = s * (cs * tsd - cu * tud)
+    fs1 = (spring_force(rel + rs, ks, r1s, r2s)
+           + damper_force(relv + rsv, cs_, q1s, q2s))
+    fs2 = (spring_force(rel - rs, ks, r1s, r2s)
+           + damper_force(relv - rsv, cs_, q1s, q2s))
+    dh = xh - xs - a1 * ss
+    fh = (spring_force(dh, kh, r1h, r2h)
+          + damper_force(xhd - xsd - a1 * cs * tsd, ch, q1h, q2h)) - u[U_F]
+    body = (fh - (fs1 + fs2)) / p[M_S]
+    roll = (s * (fs2 - fs1) + a1 * fh) * cs / p[J_S]
+    if linear:
+        floor = body + a1 * roll
+    else:
+        floor = body + a1 * (cs * roll - ss * tsd * tsd)
+    return -fh / p[M_H], floor, dh
+
+
+@njit
+def jacobian_blocks_into(x, u, p, linear, AB, GH, jw):
+    """
+    Write the non-trivial rows of the analytic Jacobian of :func:`rhs` into ``AB``.
+
+    ``AB`` (2, 5, 5): ``AB[0, j, k] = ∂q_j''/∂q_k`` and ``AB[1, j, k] = ∂q_j''/∂q_k'`` (the
+    rows ``2j + 1`` of ``∂f/∂x``, even and odd columns); the rows ``2j`` are unit vectors
+    (``∂q_j'/∂q_j' = 1``).
+    Scratch: ``GH`` (2, 7, 5) and ``jw`` (16, 7) (see :func:`workspace`).
+    """
+    G, H = GH[0], GH[1]
+    law, f = jw[0:6], jw[6:8]
+    d, v, kd, cd, ftot, qd = jw[8], jw[9], jw[10], jw[11], jw[12], jw[13]
+    geometry_into(x, u, p, linear, d, v, G, H, qd)
+    element_laws_into(p, linear, law)
+    m = (p[M_U], p[M_S], p[M_H], p[J_U], p[J_S])
+    element_forces_into(d, v, law, f)
+    for i in range(NE):
+        ftot[i] = f[0, i] + f[1, i]
     ftot[2] -= u[U_F]
     for i in range(NE):
         kd[i] = spring_stiffness(d[i], law[0, i], law[2, i], law[3, i])
         cd[i] = damper_rate(v[i], law[1, i], law[4, i], law[5, i])
-    J = np.zeros((NX, NX))
     for j in range(NQ):
-        J[2 * j, 2 * j + 1] = 1.0
-    for j in range(NQ):
-        row = 2 * j + 1
         for k in range(NQ):
             dq = 0.0
             dqd = 0.0
@@ -256,8 +334,21 @@ def jacobian(x, u, p, linear):
             if j == k:
                 for i in range(NE):
                     dq += H[i, j] * ftot[i]
-            J[row, 2 * k] = -dq / m[j]
-            J[row, 2 * k + 1] = -dqd / m[j]
+            AB[0, j, k] = -dq / m[j]
+            AB[1, j, k] = -dqd / m[j]
+
+
+@njit
+def jacobian(x, u, p, linear):
+    """Analytic Jacobian ``∂f/∂x`` (10, 10) of :func:`rhs`."""
+    AB = np.empty((2, NQ, NQ))
+    jacobian_blocks_into(x, u, p, linear, AB, np.empty((2, NE, NQ)), np.empty((16, NE)))
+    J = np.zeros((NX, NX))
+    for j in range(NQ):
+        J[2 * j, 2 * j + 1] = 1.0
+        for k in range(NQ):
+            J[2 * j + 1, 2 * k] = AB[0, j, k]
+            J[2 * j + 1, 2 * k + 1] = AB[1, j, k]
     return J
 
 
@@ -287,15 +378,69 @@ RP = np.array([
 
 
 @njit
-def lu_factor(a):
+def workspace(n):
     """
-    LU factorisation with partial pivoting of a small square matrix (real or complex).
+    Scratch arrays of one integration, allocated once (per design or per call) and reused.
 
-    Returns ``(lu, piv)``; ``a`` is not modified.
+    A tuple: 0 the Jacobian blocks ``AB`` (2, 5, 5) (:func:`jacobian_blocks_into`); 1, 2
+    the LU factors and pivots of the reduced real system (5, 5) and 3, 4 of the complex one
+    (:func:`reduced_solve_into`); 5 ``W``, 6 ``F``, 14 ``Z``, 17 ``Z0`` (zeros) (3, n); 7
+    ``fr``, 9 ``ys``, 10 ``dr``, 12 ``scale``, 13 ``fi`` (n,); 8 ``fc``, 11 ``dc`` (n,)
+    complex; 15 ``G, H`` (2, 7, 5) and 16 the Jacobian's element vectors (16, 7); 18 the
+    adaptive method's vectors (8, n) and 19 its guess and dense-output coefficients (2, 3, n);
+    20 and 21 the reduced solves' vectors (2, 5), real and complex.
     """
-    n = a.shape[0]
-    lu = a.copy()
-    piv = np.arange(n)
+    return (np.empty((2, NQ, NQ)), np.empty((NQ, NQ)), np.empty(NQ, np.int64),
+            np.empty((NQ, NQ), np.complex128), np.empty(NQ, np.int64),
+            np.empty((3, n)), np.empty((3, n)), np.empty(n), np.empty(n, np.complex128),
+            np.empty(n), np.empty(n), np.empty(n, np.complex128), np.empty(n), np.empty(n),
+            np.empty((3, n)), np.empty((2, NE, NQ)), np.empty((16, NE)), np.zeros((3, n)),
+            np.empty((8, n)), np.empty((2, 3, n)), np.empty((2, NQ)),
+            np.empty((2, NQ), np.complex128))
+
+
+@njit
+def reduced_factor_into(AB, mu, lu, piv):
+    """
+    Factor ``μ I - J`` through its 5 x 5 Schur complement ``μ² I - μ B - A`` into ``lu``.
+
+    ``J = [[0, I], [A, B]]`` in (positions, velocities) blocks (``AB`` of
+    :func:`jacobian_blocks_into`, the state interleaved as (q_j, q_j')); ``mu`` real or
+    complex, ``lu`` of its dtype.
+    """
+    for j in range(NQ):
+        for k in range(NQ):
+            lu[j, k] = -AB[0, j, k] - mu * AB[1, j, k]
+        lu[j, j] += mu * mu
+    lu_factor_into(lu, piv)
+
+
+@njit
+def reduced_solve_into(lu, piv, mu, AB, r, out, w):
+    """
+    Solve ``(μ I - J) out = r`` (10,) with the factors of :func:`reduced_factor_into`.
+
+    Rows 2j: ``μ y_q - y_v = r_q`` give ``y_v = μ y_q - r_q``; rows 2j+1 then reduce to
+    ``(μ² I - μ B - A) y_q = r_v + μ r_q - B r_q``. ``w`` (2, 5) scratch of the dtype of
+    ``r``; ``out`` must not be ``r``.
+    """
+    for j in range(NQ):
+        acc = r[2 * j + 1] + mu * r[2 * j]
+        for k in range(NQ):
+            acc -= AB[1, j, k] * r[2 * k]
+        w[0, j] = acc
+    lu_solve_into(lu, piv, w[0], w[1])
+    for j in range(NQ):
+        out[2 * j] = w[1, j]
+        out[2 * j + 1] = mu * w[1, j] - r[2 * j]
+
+
+@njit
+def lu_factor_into(lu, piv):
+    """In-place LU factorisation with partial pivoting of ``lu`` (real or complex); ``piv`` out."""
+    n = lu.shape[0]
+    for i in range(n):
+        piv[i] = i
     for k in range(n):
         best = k
         big = abs(lu[k, k])
@@ -320,14 +465,25 @@ def lu_factor(a):
             if f != 0:
                 for j in range(k + 1, n):
                     lu[i, j] -= f * lu[k, j]
+
+
+@njit
+def lu_factor(a):
+    """
+    LU factorisation with partial pivoting of a small square matrix (real or complex).
+
+    Returns ``(lu, piv)``; ``a`` is not modified.
+    """
+    lu = a.copy()
+    piv = np.empty(a.shape[0], np.int64)
+    lu_factor_into(lu, piv)
     return lu, piv
 
 
 @njit
-def lu_solve(lu, piv, b):
-    """Solve ``A x = b`` with the factors from :func:`lu_factor`; ``b`` is not modified."""
+def lu_solve_into(lu, piv, b, x):
+    """Solve ``A x = b`` into ``x`` with the factors of :func:`lu_factor` (``x`` is not ``b``)."""
     n = lu.shape[0]
-    x = np.empty(n, dtype=lu.dtype)
     for i in range(n):
         x[i] = b[piv[i]]
     for i in range(n):
@@ -340,53 +496,53 @@ def lu_solve(lu, piv, b):
         for j in range(i + 1, n):
             acc -= lu[i, j] * x[j]
         x[i] = acc / lu[i, i]
+
+
+@njit
+def lu_solve(lu, piv, b):
+    """Solve ``A x = b`` with the factors from :func:`lu_factor`; ``b`` is not modified."""
+    x = np.empty(lu.shape[0], dtype=lu.dtype)
+    lu_solve_into(lu, piv, b, x)
     return x
 
 
 @njit
-def radau_solve(x, u, p, linear, h, Z0, rtol, atol, tol, max_iter):
+def radau_solve_into(x, u, p, linear, h, Z0, rtol, atol, tol, max_iter, ws):
     """
-    Solve one Radau IIA step of ``h`` from ``x`` for the stage increments ``Z`` (3, n).
+    Solve one Radau IIA step of ``h`` from ``x`` for the stage increments, in ``ws``.
 
-    Factors ``μ_r/h I - J`` and ``μ_c/h I - J`` (analytic Jacobian at ``x``), then iterates
+    Factors ``μ_r/h I - J`` and ``μ_c/h I - J`` (analytic Jacobian at ``x``, through their
+    5 x 5 Schur complements: :func:`reduced_factor_into`), then iterates
     simplified Newton from ``Z0`` until the estimated error ``rate/(1-rate) ||ΔW/scale||``,
-    ``scale = atol + rtol |x|``, falls below ``tol``. Returns ``(converged, iterations, Z,
-    lu_real, piv_real)``; the real factors serve the adaptive error estimate.
+    ``scale = atol + rtol |x|``, falls below ``tol``. Returns ``(converged, iterations)``;
+    the increments are ``ws[14]`` (3, n) and the real reduced factors ``ws[1], ws[2]`` (they
+    serve the adaptive error estimate, :func:`reduced_solve_into`). Allocates nothing.
     """
+    AB, lur, pr, luc, pc, W, F, fr, fc, ys, dr, dc, scale, fi, Z = ws[:15]
     n = x.shape[0]
     mu_r = MU_REAL / h
     mu_c = complex(MU_CRE, MU_CIM) / h
-    J = jacobian(x, u, p, linear)
-    mr = -J
-    mc = np.empty((n, n), dtype=np.complex128)
-    scale = np.empty(n)
+    jacobian_blocks_into(x, u, p, linear, AB, ws[15], ws[16])
+    reduced_factor_into(AB, mu_r, lur, pr)
+    reduced_factor_into(AB, mu_c, luc, pc)
     for i in range(n):
-        for j in range(n):
-            mc[i, j] = -J[i, j]
-        mr[i, i] += mu_r
-        mc[i, i] += mu_c
         scale[i] = atol + rtol * abs(x[i])
-    lur, pr = lu_factor(mr)
-    luc, pc = lu_factor(mc)
-    Z = Z0.copy()
-    W = np.zeros((3, n))
+    for i in range(3):
+        for j in range(n):
+            Z[i, j] = Z0[i, j]
     for i in range(3):
         for j in range(n):
             W[i, j] = RTI[i, 0] * Z[0, j] + RTI[i, 1] * Z[1, j] + RTI[i, 2] * Z[2, j]
-    F = np.empty((3, n))
     norm_old = -1.0
     rate = 1.0
     converged = False
     k = 0
-    fr = np.empty(n)
-    fc = np.empty(n, dtype=np.complex128)
-    ys = np.empty(n)
     for k in range(max_iter):
         finite = True
         for i in range(3):
             for j in range(n):
                 ys[j] = x[j] + Z[i, j]
-            fi = rhs(ys, u, p, linear)
+            rhs_into(ys, u, p, linear, fi)
             for j in range(n):
                 F[i, j] = fi[j]
                 if not math.isfinite(fi[j]):
@@ -399,8 +555,8 @@ def radau_solve(x, u, p, linear, h, Z0, rtol, atol, tol, max_iter):
             fc[j] = (complex(RTI[1, 0] * F[0, j] + RTI[1, 1] * F[1, j] + RTI[1, 2] * F[2, j],
                              RTI[2, 0] * F[0, j] + RTI[2, 1] * F[1, j] + RTI[2, 2] * F[2, j])
                      - mu_c * complex(W[1, j], W[2, j]))
-        dr = lu_solve(lur, pr, fr)
-        dc = lu_solve(luc, pc, fc)
+        reduced_solve_into(lur, pr, mu_r, AB, fr, dr, ws[20])
+        reduced_solve_into(luc, pc, mu_c, AB, fc, dc, ws[21])
         nrm = 0.0
         for j in range(n):
             a = dr[j] / scale[j]
@@ -423,7 +579,57 @@ def radau_solve(x, u, p, linear, h, Z0, rtol, atol, tol, max_iter):
             converged = True
             break
         norm_old = nrm
-    return converged, k + 1, Z, lur, pr
+    return converged, k + 1
+
+
+@njit
+def radau_solve(x, u, p, linear, h, Z0, rtol, atol, tol, max_iter):
+    """
+    :func:`radau_solve_into` with a workspace of its own.
+
+    Returns ``(converged, iterations, Z, lu_real, piv_real)`` (the reduced 5 x 5 factors).
+    """
+    ws = workspace(x.shape[0])
+    converged, iters = radau_solve_into(x, u, p, linear, h, Z0, rtol, atol, tol, max_iter, ws)
+    return converged, iters, ws[14].copy(), ws[1].copy(), ws[2].copy()
+
+
+@njit
+def fixed_step_into(x, u, p, linear, h, rtol, atol, max_iter, max_halvings, ws, y):
+    """
+    Advance one tick ``h`` [s] from ``x`` into ``y`` with three-stage Radau IIA.
+
+    The tick is first tried as one step; if Newton does not converge it is retried as 2, 4,
+    ... equal sub-steps (at most ``2**max_halvings``). Inputs ``u`` are held over the tick.
+    Returns ``(ok, newton_iterations, substeps)``; on failure ``y`` is ``x``.
+    """
+    n = x.shape[0]
+    n_sub = 1
+    total = 0
+    Z0, Z = ws[17], ws[14]
+    for _ in range(max_halvings + 1):
+        hs = h / n_sub
+        for j in range(n):
+            y[j] = x[j]
+        ok = True
+        for _s in range(n_sub):
+            ok, iters = radau_solve_into(y, u, p, linear, hs, Z0, rtol, atol, 1.0, max_iter,
+                                         ws)
+            total += iters
+            finite = True
+            for j in range(n):
+                y[j] = y[j] + Z[2, j]
+                if not math.isfinite(y[j]):
+                    finite = False
+            if not (ok and finite):
+                ok = False
+                break
+        if ok:
+            return True, total, n_sub
+        n_sub *= 2
+    for j in range(n):
+        y[j] = x[j]
+    return False, total, n_sub // 2
 
 
 @njit
@@ -431,28 +637,13 @@ def fixed_step(x, u, p, linear, h, rtol, atol, max_iter, max_halvings):
     """
     Advance one tick ``h`` [s] with three-stage Radau IIA, splitting it on failure.
 
-    The tick is first tried as one step; if Newton does not converge it is retried as 2, 4,
-    ... equal sub-steps (at most ``2**max_halvings``). Inputs ``u`` are held over the tick.
-    Returns ``(ok, newton_iterations, substeps, x_new)``; on failure ``x_new`` is ``x``.
+    :func:`fixed_step_into` with a workspace of its own. Returns ``(ok, newton_iterations,
+    substeps, x_new)``; on failure ``x_new`` is ``x``.
     """
-    n_sub = 1
-    total = 0
-    Z0 = np.zeros((3, x.shape[0]))
-    for _ in range(max_halvings + 1):
-        hs = h / n_sub
-        y = x.copy()
-        ok = True
-        for _s in range(n_sub):
-            ok, iters, Z, _, _ = radau_solve(y, u, p, linear, hs, Z0, rtol, atol, 1.0, max_iter)
-            total += iters
-            y = y + Z[2]
-            if not (ok and np.isfinite(y).all()):
-                ok = False
-                break
-        if ok:
-            return True, total, n_sub, y
-        n_sub *= 2
-    return False, total, n_sub // 2, x.copy()
+    y = np.empty(x.shape[0])
+    ok, total, n_sub = fixed_step_into(x, u, p, linear, h, rtol, atol, max_iter, max_halvings,
+                                       workspace(x.shape[0]), y)
+    return ok, total, n_sub, y
 
 
 @njit
@@ -464,6 +655,7 @@ def fixed_run(x0, U, p, linear, h, rtol, atol, max_iter, max_halvings):
     (n + 1, 10) the state at every tick boundary, ``seat`` and ``floor`` (n,) the accelerations
     of :func:`seat_floor_acc` at the end of each tick with the input held during it. ``done``
     < n means tick ``done`` failed; the rows of ``X`` after it repeat the last good state.
+    One workspace for the whole run.
     """
     n = U.shape[0]
     X = np.empty((n + 1, x0.shape[0]))
@@ -473,9 +665,10 @@ def fixed_run(x0, U, p, linear, h, rtol, atol, max_iter, max_halvings):
     newton = 0
     splits = 0
     max_sub = 1
+    ws = workspace(x0.shape[0])
     for k in range(n):
-        ok, iters, sub, xn = fixed_step(X[k], U[k], p, linear, h, rtol, atol, max_iter,
-                                        max_halvings)
+        ok, iters, sub = fixed_step_into(X[k], U[k], p, linear, h, rtol, atol, max_iter,
+                                         max_halvings, ws, X[k + 1])
         newton += iters
         if not ok:
             for r in range(k + 1, n + 1):
@@ -484,8 +677,7 @@ def fixed_run(x0, U, p, linear, h, rtol, atol, max_iter, max_halvings):
         if sub > 1:
             splits += 1
             max_sub = max(max_sub, sub)
-        X[k + 1] = xn
-        s, f = seat_floor_acc(xn, U[k], p, linear)
+        s, f = seat_floor_acc(X[k + 1], U[k], p, linear)
         seat[k] = s
         floor[k] = f
     return n, X, seat, floor, newton, splits, max_sub
@@ -511,23 +703,65 @@ def _predict_factor(h, h_old, en, err_old):
 
 
 @njit
-def adaptive_run(x0, u, p, linear, t0, t_end, t_eval, rtol, atol, h0, max_steps):
+def _emit(ie, y, ib, p, linear, Y, U, S, acc, emit_last, x_out):
+    """Deliver sample ``ie`` (state ``y``): state row, the three series, figure sums."""
+    if Y.shape[0] > 0:
+        for j in range(y.shape[0]):
+            Y[ie, j] = y[j]
+    if ie == ib:
+        for j in range(y.shape[0]):
+            x_out[j] = y[j]
+    if U.shape[0] > 0:
+        s, f, d = seat_series(y, U[ie], p, linear)
+        if S.shape[1] > 0:
+            S[0, ie], S[1, ie], S[2, ie] = s, f, d
+        if ie < ib or emit_last:
+            _accumulate(acc, s, f, d)
+
+
+@njit
+def _accumulate(acc, s, f, d):
+    """Figure sums of one sample: Σs², Σf², Σd², max |s|, min d, max d."""
+    acc[0] += s * s
+    acc[1] += f * f
+    acc[2] += d * d
+    acc[3] = max(acc[3], abs(s))
+    acc[4] = min(acc[4], d)
+    acc[5] = max(acc[5], d)
+
+
+@njit
+def new_figure_sums():
+    """Return the initial :func:`_accumulate` sums."""
+    acc = np.zeros(6)
+    acc[4], acc[5] = math.inf, -math.inf
+    return acc
+
+
+@njit
+def adaptive_into(x0, u, p, linear, t0, t_end, t_eval, ia, ib, rtol, atol, h0, max_steps, ws,
+                  Y, U, S, acc, emit_last, x_out):
     """
     Adaptive Radau IIA (RADAU5 error control) from ``t0`` to ``t_end`` with inputs held.
 
-    ``t_eval`` (sorted, within [t0, t_end]) are the output times, filled from the collocation
-    polynomial (dense output). Returns ``(status, Y, n_steps, n_rejected, n_rhs, h_last)``,
-    ``status`` 0 on success, 1 if the step size underflowed, 2 if ``max_steps`` was reached,
-    3 on a non-finite state.
+    The samples ``t_eval[ia..ib]`` (sorted, within [t0, t_end]) are taken from the collocation
+    polynomial (dense output) and delivered by :func:`_emit`: into ``Y`` (rows ``ie``) unless
+    it has no rows; into the series ``S`` (3, ·) and the figure sums ``acc`` with the input
+    ``U[ie]`` unless ``U`` has no rows (sample ``ib`` only counted if ``emit_last``); sample
+    ``ib`` also into ``x_out``. ``ws`` from :func:`workspace`; allocates nothing. Returns
+    ``(status, n_steps, n_rejected, n_rhs, h_last)`` as :func:`adaptive_run`.
     """
     n = x0.shape[0]
-    neval = t_eval.shape[0]
-    Y = np.full((neval, n), np.nan)
+    AB, lur, pr, Z = ws[0], ws[1], ws[2], ws[14]
+    aw = ws[18]
+    x, xn, f0, ze, err, sc, tmp = aw[0], aw[1], aw[2], aw[3], aw[4], aw[5], aw[6]
+    Zg, Q = ws[19][0], ws[19][1]
     t = t0
-    x = x0.copy()
-    ie = 0
-    while ie < neval and t_eval[ie] <= t0:
-        Y[ie] = x0
+    for j in range(n):
+        x[j] = x0[j]
+    ie = ia
+    while ie <= ib and t_eval[ie] <= t0:
+        _emit(ie, x0, ib, p, linear, Y, U, S, acc, emit_last, x_out)
         ie += 1
     newton_tol = max(10.0 * 2.2e-16 / rtol, min(0.03, math.sqrt(rtol)))
     h = min(h0, t_end - t0)
@@ -537,9 +771,8 @@ def adaptive_run(x0, u, p, linear, t0, t_end, t_eval, rtol, atol, h0, max_steps)
     n_rej = 0
     n_rhs = 0
     status = 0
-    f0 = rhs(x, u, p, linear)
-    Zg = np.zeros((3, n))
-    Q = np.empty((3, n))  # dense output y(t + s h) = x + Σ_k Q[k] s^(k+1)
+    rhs_into(x, u, p, linear, f0)
+    Zg[:, :] = 0.0
     have_guess = False
     while t < t_end:
         if n_steps >= max_steps:
@@ -548,28 +781,37 @@ def adaptive_run(x0, u, p, linear, t0, t_end, t_eval, rtol, atol, h0, max_steps)
         if h < 1e-14 * max(1.0, abs(t)):
             status = 1
             break
-        last = t + h >= t_end
+        # (a step ending within 1e-9 h of t_end ends there: no sliver step after it)
+        last = t + h * (1.0 + 1e-9) >= t_end
         if last:
             h = t_end - t
         if not have_guess:
             Zg[:, :] = 0.0
-        ok, iters, Z, lur, pr = radau_solve(x, u, p, linear, h, Zg, rtol, atol, newton_tol, 7)
+        ok, iters = radau_solve_into(x, u, p, linear, h, Zg, rtol, atol, newton_tol, 7, ws)
         n_rhs += 3 * iters
         if not ok:
             h *= 0.5
             have_guess = False
             n_rej += 1
             continue
-        xn = x + Z[2]
-        ze = (RE[0] * Z[0] + RE[1] * Z[1] + RE[2] * Z[2]) / h + f0
-        err = lu_solve(lur, pr, ze)
-        scale = atol + rtol * np.maximum(np.abs(x), np.abs(xn))
-        en = _rms_norm(err, scale)
+        for j in range(n):
+            xn[j] = x[j] + Z[2, j]
+            ze[j] = (RE[0] * Z[0, j] + RE[1] * Z[1, j] + RE[2] * Z[2, j]) / h + f0[j]
+            a, b = abs(x[j]), abs(xn[j])
+            sc[j] = atol + rtol * (a if a >= b else b)
+        mu_r = MU_REAL / h
+        reduced_solve_into(lur, pr, mu_r, AB, ze, err, ws[20])
+        en = _rms_norm(err, sc)
         if en > 1.0:
             # Hairer's refinement of the estimate after a rejection.
-            err = lu_solve(lur, pr, ze - f0 + rhs(x + err, u, p, linear))
+            for j in range(n):
+                tmp[j] = x[j] + err[j]
+            rhs_into(tmp, u, p, linear, err)
+            for j in range(n):
+                tmp[j] = ze[j] - f0[j] + err[j]
+            reduced_solve_into(lur, pr, mu_r, AB, tmp, err, ws[20])
             n_rhs += 1
-            en = _rms_norm(err, scale)
+            en = _rms_norm(err, sc)
         safety = 0.9 * 15.0 / (14.0 + iters)
         if not math.isfinite(en):
             h *= 0.25
@@ -586,13 +828,18 @@ def adaptive_run(x0, u, p, linear, t0, t_end, t_eval, rtol, atol, h0, max_steps)
         for k in range(3):
             for j in range(n):
                 Q[k, j] = RP[0, k] * Z[0, j] + RP[1, k] * Z[1, j] + RP[2, k] * Z[2, j]
-        while ie < neval and t_eval[ie] <= tn:
+        while ie <= ib and t_eval[ie] <= tn:
             s = (t_eval[ie] - t) / h
             for j in range(n):
-                Y[ie, j] = x[j] + s * (Q[0, j] + s * (Q[1, j] + s * Q[2, j]))
+                tmp[j] = x[j] + s * (Q[0, j] + s * (Q[1, j] + s * Q[2, j]))
+            _emit(ie, tmp, ib, p, linear, Y, U, S, acc, emit_last, x_out)
             ie += 1
         fac = 10.0 if en == 0.0 else min(10.0, safety * _predict_factor(h, h_old, en, err_old))
-        if not np.isfinite(xn).all():
+        finite = True
+        for j in range(n):
+            if not math.isfinite(xn[j]):
+                finite = False
+        if not finite:
             status = 3
             break
         # Extrapolate the collocation polynomial as the next Newton guess.
@@ -603,14 +850,154 @@ def adaptive_run(x0, u, p, linear, t0, t_end, t_eval, rtol, atol, h0, max_steps)
                 Zg[i, j] = s * (Q[0, j] + s * (Q[1, j] + s * Q[2, j])) - Z[2, j]
         have_guess = True
         t = tn
-        x = xn
-        f0 = rhs(x, u, p, linear)
+        for j in range(n):
+            x[j] = xn[j]
+        rhs_into(x, u, p, linear, f0)
         n_rhs += 1
         h_old = h
         err_old = max(en, 1e-10)
         h = hn
         n_steps += 1
+    return status, n_steps, n_rej, n_rhs, h
+
+
+@njit
+def adaptive_run(x0, u, p, linear, t0, t_end, t_eval, rtol, atol, h0, max_steps):
+    """
+    Adaptive Radau IIA (RADAU5 error control) from ``t0`` to ``t_end`` with inputs held.
+
+    ``t_eval`` (sorted, within [t0, t_end]) are the output times, filled from the collocation
+    polynomial (dense output). Returns ``(status, Y, n_steps, n_rejected, n_rhs, h_last)``,
+    ``status`` 0 on success, 1 if the step size underflowed, 2 if ``max_steps`` was reached,
+    3 on a non-finite state. :func:`adaptive_into` with a workspace of its own.
+    """
+    n = x0.shape[0]
+    neval = t_eval.shape[0]
+    Y = np.full((neval, n), np.nan)
+    status, n_steps, n_rej, n_rhs, h = adaptive_into(
+        x0, u, p, linear, t0, t_end, t_eval, 0, neval - 1, rtol, atol, h0, max_steps,
+        workspace(n), Y, np.empty((0, NU)), np.empty((3, 0)), np.zeros(6), True, np.empty(n))
     return status, Y, n_steps, n_rej, n_rhs, h
+
+
+# --------------------------------------------------------------------------------------------
+# Batch entries (core.batch): designs lo..hi-1 of a batch in one compiled call, GIL released;
+# each design gets one workspace and writes only its own rows of the outputs. An output with
+# no rows is not kept. X0 and tables have one row (shared) or one per design.
+
+
+@njit
+def batch_adaptive(P, X0, linear, t, tables, bounds, nbounds, rtol, atol, max_steps, lo, hi,
+                   Xout, Sout, sums, xend, info):
+    """
+    Designs ``lo..hi-1`` with :func:`adaptive_into`, restarted where the held input changes.
+
+    ``bounds[k, :nbounds[k]]`` are the sample indices of table ``k`` where a segment starts
+    or ends (0 first, the last sample last), as ``stepper._adaptive`` cuts them. Fills
+    ``Xout[i]`` (T, 10), ``Sout[i]`` (3, T), ``sums[i]`` (6,) (:func:`_accumulate`),
+    ``xend[i]`` and ``info[i] = (status, steps, rejected, rhs evaluations)``.
+    """
+    n = X0.shape[1]
+    x_out = np.empty(n)
+    xa = np.empty(n)
+    ws = workspace(n)
+    no_y = np.empty((0, n))
+    no_s = np.empty((3, 0))
+    for i in range(lo, hi):
+        p = P[i]
+        ti = i if tables.shape[0] > 1 else 0
+        U = tables[ti]
+        x0 = X0[i if X0.shape[0] > 1 else 0]
+        Y = Xout[i] if Xout.shape[0] > 0 else no_y
+        S = Sout[i] if Sout.shape[0] > 0 else no_s
+        acc = sums[i]
+        for j in range(n):
+            xa[j] = x0[j]
+        h = 1e-4
+        status = 0
+        tot = np.zeros(3, np.int64)
+        nb = nbounds[ti]
+        for g in range(nb - 1):
+            a, b = bounds[ti, g], bounds[ti, g + 1]
+            status, ns, nr, nf, h = adaptive_into(
+                xa, U[a], p, linear, t[a], t[b], t, a, b, rtol, atol, min(h, 1e-3), max_steps,
+                ws, Y, U, S, acc, g == nb - 2, x_out)
+            tot[0] += ns
+            tot[1] += nr
+            tot[2] += nf
+            if status != 0:
+                break
+            for j in range(n):
+                xa[j] = x_out[j]
+        for j in range(n):
+            xend[i, j] = xa[j]
+        info[i, 0] = status
+        info[i, 1:] = tot
+
+
+@njit
+def batch_fixed(P, X0, linear, tables, h, rtol, atol, max_iter, max_halvings, lo, hi, Xout,
+                Sout, sums, xend, info):
+    """
+    Designs ``lo..hi-1`` with the fixed tick of :func:`fixed_step_into`: T - 1 ticks.
+
+    The input table has T rows (the last only serves the last sample's series).
+
+    Sample k (state at tick boundary k, input ``U[k]``) goes into ``Xout[i, k]``,
+    ``Sout[i, :, k]`` and ``sums[i]``. On a failed tick the remaining state rows repeat the
+    last good state and ``info[i, 0]`` is 1. ``info[i] = (failed, ticks done, Newton
+    iterations, split ticks)``.
+    """
+    n = X0.shape[1]
+    ws = workspace(n)
+    x = np.empty(n)
+    y = np.empty(n)
+    no_s = np.empty((3, 0))
+    for i in range(lo, hi):
+        p = P[i]
+        U = tables[i if tables.shape[0] > 1 else 0]
+        x0 = X0[i if X0.shape[0] > 1 else 0]
+        keep_x = Xout.shape[0] > 0
+        S = Sout[i] if Sout.shape[0] > 0 else no_s
+        acc = sums[i]
+        m = U.shape[0]
+        for j in range(n):
+            x[j] = x0[j]
+        failed = 0
+        newton = 0
+        splits = 0
+        done = 0
+        for k in range(m):
+            if keep_x:
+                for j in range(n):
+                    Xout[i, k, j] = x[j]
+            s, f, d = seat_series(x, U[k], p, linear)
+            if S.shape[1] > 0:
+                S[0, k], S[1, k], S[2, k] = s, f, d
+            _accumulate(acc, s, f, d)
+            if k == m - 1:
+                break
+            ok, iters, sub = fixed_step_into(x, U[k], p, linear, h, rtol, atol, max_iter,
+                                             max_halvings, ws, y)
+            newton += iters
+            if not ok:
+                failed = 1
+                if keep_x:
+                    for r in range(k + 1, m):
+                        for j in range(n):
+                            Xout[i, r, j] = x[j]
+                break
+            done += 1
+            if sub > 1:
+                splits += 1
+            for j in range(n):
+                x[j] = y[j]
+        for j in range(n):
+            xend[i, j] = x[j]
+        info[i, 0] = failed
+        info[i, 1] = done
+        info[i, 2] = newton
+        info[i, 3] = splits
 
 
 @njit
@@ -675,13 +1062,8 @@ def seat_floor_acc(x, u, p, linear):
     The floor point is the sprung mass at the seat's lateral offset a1:
     ``z_f = x_s + a1 sin θ_s``, so ``z_f'' = x_s'' + a1 (cos θ_s θ_s'' - sin θ_s θ_s'²)``.
     """
-    dx = rhs(x, u, p, linear)
-    ts = x[8]
-    if linear:
-        floor = dx[3] + p[A1] * dx[9]
-    else:
-        floor = dx[3] + p[A1] * (math.cos(ts) * dx[9] - math.sin(ts) * x[9] * x[9])
-    return dx[5], floor
+    s, f, _ = seat_series(x, u, p, linear)
+    return s, f
 
 
 if JIT_ENABLED and layout_stamp() != LAYOUT_STAMP:  # a stale on-disk cache: recompile all

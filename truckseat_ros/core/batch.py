@@ -13,13 +13,21 @@
 # limitations under the License.
 
 """
-Batch integration: N parameter sets advanced with the simulator's fixed tick, both cores used.
+Batch integration: N parameter sets in compiled loops over designs, both cores used.
 
-Each design runs the same compiled kernel as :class:`~.stepper.Stepper` and
-``simulate(method='fixed')`` (``_kernels.fixed_run``, which releases the GIL), on a pool of
-threads, one design per task; the tick horizon is cut into chunks so long runs need not hold
-every state. The results are bit-identical to N single runs (a test holds them to that).
-Cost figures and conventions: ``docs/scale.md``.
+Two methods, each the compiled kernel of the single-run path it matches:
+
+* ``'radau'``: the adaptive Radau IIA of ``simulate(method='radau')``
+  (``_kernels.adaptive_into``, RADAU5 error control, dense output on the sample grid,
+  restarted where the held input changes); the default without road and inputs;
+* ``'fixed'``: the simulator's fixed tick of :class:`~.stepper.Stepper` and
+  ``simulate(method='fixed')`` (``_kernels.fixed_step_into``).
+
+Designs are cut into chunks; one compiled call (GIL released) runs a whole chunk, one
+workspace per call, and the seat and floor accelerations and the seat travel are computed in
+the kernel at every sample (series kept, or only summed into the per-design figures). A pool
+of threads runs the chunks. Per design the results are bit-identical to single runs (a test
+holds them to that). Cost figures and conventions: ``docs/scale.md``.
 """
 
 from __future__ import annotations
@@ -34,7 +42,7 @@ import numpy as np
 from . import _kernels as K
 from .model import is_linear
 from .names import N_INPUTS, N_STATES, STATE_NAMES
-from .params import Params
+from .params import FIELD_NAMES, N_PARAMS, PARAMETER_BY_NAME, ParameterError, Params
 from .stepper import (
     _add_road,
     _input_table,
@@ -48,13 +56,14 @@ from .stepper import (
 
 #: What :func:`simulate_batch` keeps: every state and series, the series only, figures only.
 STORE_MODES = ('states', 'series', 'figures')
+#: Integration methods, as :func:`~.stepper.simulate`.
+METHODS = ('radau', 'fixed')
 #: Per-design figures (always returned), over the samples t = 0 .. t_end.
 FIGURE_NAMES = ('seat_acc_rms', 'floor_acc_rms', 'seat_acc_peak', 'seat_travel_min',
-                'seat_travel_max', 'seat_travel_rms')
-#: Ticks per compiled call: bounds the memory of one design's states to CHUNK x 10 floats.
-CHUNK_TICKS = 8192
-_XH, _XHD, _XS, _XSD, _TS, _TSD = (STATE_NAMES.index(n) for n in (
-    'seat_z', 'seat_z_dot', 'body_z', 'body_z_dot', 'body_roll', 'body_roll_dot'))
+                'seat_travel_max', 'seat_travel_rms', 'seat_travel_excursion')
+#: Step limit of one adaptive segment (as ``simulate``).
+MAX_STEPS = 10_000_000
+_XH, _XS, _TS = (STATE_NAMES.index(n) for n in ('seat_z', 'body_z', 'body_roll'))
 
 
 @dataclass(frozen=True)
@@ -78,9 +87,16 @@ class BatchResult:
     x_end : ndarray (N, 10)
         Last good state of each design.
     ok : ndarray (N,) of bool
-        False where a tick failed (the rows after the failure repeat the last good state).
-    params, model, dt :
+        False where a design failed (fixed: a tick failed, the state rows after it repeat the
+        last good state; radau: the step size underflowed or the state became non-finite, the
+        rows not reached are NaN); its series are NaN from there on.
+    params : tuple of Params or ndarray (N, N_PARAMS)
+        The designs, as given.
+    model, dt, method :
         What was run.
+    stats : dict
+        Counters summed over the designs (``ticks``, ``newton_iterations`` or ``steps``,
+        ``rejected``, ``rhs_evaluations``), ``workers``, ``chunks``.
 
     """
 
@@ -92,81 +108,69 @@ class BatchResult:
     figures: dict
     x_end: np.ndarray
     ok: np.ndarray
-    params: tuple
+    params: tuple | np.ndarray
     model: str
     dt: float
     stats: dict = field(default_factory=dict)
+    method: str = 'fixed'
 
 
-def _series(X, U, p, linear):
-    """Seat acc, floor acc and seat travel of the states ``X`` with inputs ``U`` (rows)."""
-    D = K.rhs_series(X, U, p, linear)
-    a1 = p[K.A1]
-    if linear:
-        floor = D[:, _XSD] + a1 * D[:, _TSD]
-        travel = X[:, _XH] - X[:, _XS] - a1 * X[:, _TS]
-    else:
-        ts = X[:, _TS]
-        floor = D[:, _XSD] + a1 * (np.cos(ts) * D[:, _TSD] - np.sin(ts) * X[:, _TSD] ** 2)
-        travel = X[:, _XH] - X[:, _XS] - a1 * np.sin(ts)
-    return D[:, _XHD], floor, travel
+def packed_designs(params_list) -> np.ndarray:
+    """
+    Return the designs as a validated float64 array (N, N_PARAMS) (``Params.as_array`` rows).
+
+    ``params_list`` is a non-empty sequence of :class:`Params` or an array (N, N_PARAMS) of
+    packed parameters (columns in :data:`~.params.FIELD_NAMES` order), every value checked by
+    the parameter table's validator; a ParameterError names the design, the field, the value
+    and the allowed range (``params_list[3].k_h = 0.0 N/m rejected: allowed (0, 1e+09] N/m``).
+    """
+    if isinstance(params_list, np.ndarray) and params_list.dtype != object:
+        P = np.array(params_list, dtype=np.float64, order='C')
+        if P.ndim != 2 or P.shape[0] < 1 or P.shape[1] != N_PARAMS:
+            raise ValueError(f'params_list has shape {params_list.shape}: expected (N, '
+                             f'{N_PARAMS}) packed parameters (columns in FIELD_NAMES order)')
+        for j, name in enumerate(FIELD_NAMES):
+            spec = PARAMETER_BY_NAME[name]
+            col = P[:, j]
+            good = np.isfinite(col) & (col <= spec.high) & (
+                col > spec.low if spec.low_open else col >= spec.low)
+            for i in np.flatnonzero(~good):
+                try:
+                    spec.validate(float(col[i]))
+                except ParameterError as e:
+                    raise ParameterError(f'params_list[{i}].{name}', e.value, e.allowed,
+                                         spec.unit) from None
+        return P
+    designs = tuple(params_list)
+    if not designs or not all(isinstance(p, Params) for p in designs):
+        raise TypeError('params_list must be a non-empty sequence of Params or an array '
+                        f'(N, {N_PARAMS}) of packed parameters')
+    return np.stack([p.as_array() for p in designs])
 
 
-def _run_one(x0, U, p, linear, dt, store, chunk):
-    """One design over every tick of ``U`` (n + 1 rows); returns its arrays and figures."""
-    n = U.shape[0] - 1
-    keep_x = store == 'states'
-    keep_s = store != 'figures'
-    X = np.empty((n + 1, N_STATES)) if keep_x else None
-    S = np.full((3, n + 1), np.nan) if keep_s else None
-    sums = np.zeros(3)
-    peak, tmin, tmax = 0.0, math.inf, -math.inf
-    x = x0
-    ok = True
-    newton = 0
-    a, lo, rows = 0, 0, x0[None, :]
-    while True:
-        s, f, d = _series(rows, U[lo:a + 1], p, linear)
-        if keep_x:
-            X[lo:a + 1] = rows
-        if keep_s:
-            S[0, lo:a + 1], S[1, lo:a + 1], S[2, lo:a + 1] = s, f, d
-        sums += (s @ s, f @ f, d @ d)
-        peak = max(peak, float(np.abs(s).max()))
-        tmin, tmax = min(tmin, float(d.min())), max(tmax, float(d.max()))
-        if a >= n:
-            break
-        b = min(n, a + chunk)
-        done, Xc, _, _, it, _, _ = K.fixed_run(x, U[a:b], p, linear, dt, TICK_RTOL, TICK_ATOL,
-                                               TICK_MAX_NEWTON, TICK_MAX_HALVINGS)
-        newton += it
-        if done < b - a:
-            ok = False
-            x = Xc[done].copy()
-            if keep_x:
-                X[a + 1:] = x
-            break
-        a, lo, rows = b, a + 1, Xc[1:]
-        x = Xc[-1].copy()
-    m = n + 1
-    figs = np.array([math.sqrt(sums[0] / m), math.sqrt(sums[1] / m), peak, tmin, tmax,
-                     math.sqrt(sums[2] / m)]) if ok else np.full(len(FIGURE_NAMES), np.nan)
-    return X, S, figs, x, ok, newton
+def _segments(U: np.ndarray) -> np.ndarray:
+    """Sample indices where the held input changes, with 0 and the last (``_adaptive``)."""
+    change = np.flatnonzero(np.any(U[1:-1] != U[:-2], axis=1)) + 1
+    return np.array([0, *change.tolist(), len(U) - 1], dtype=np.int64)
 
 
 def simulate_batch(params_list, t_end: float = 10.0, x0=None, model: str = 'nonlinear',
                    dt: float = 1e-3, inputs=None, road=None, speed: float = 25.0,
                    store: str = 'states', workers: int | None = None,
-                   chunk: int = CHUNK_TICKS) -> BatchResult:
+                   chunk: int | None = None, method: str | None = None,
+                   rtol: float = 1e-5, atol: float = 1e-7) -> BatchResult:
     """
-    Integrate N designs with the fixed tick of ``simulate(method='fixed')``, in parallel.
+    Integrate N designs as N single ``simulate`` runs would, in compiled loops, in parallel.
 
     Parameters
     ----------
-    params_list : sequence of Params
-        One parameter set per design (N >= 1).
+    params_list : sequence of Params or array_like (N, N_PARAMS)
+        One parameter set per design (N >= 1), or the packed parameters
+        (``Params.as_array()`` rows; validated with the parameter table, see
+        :func:`packed_designs`).
     t_end, dt, model, road, speed :
-        As :func:`~.stepper.simulate` (``t_end`` a positive multiple of ``dt``).
+        As :func:`~.stepper.simulate` (``t_end`` a positive multiple of ``dt``, the sample
+        interval and the fixed method's tick).
     x0 : array_like (10,) or (N, 10), optional
         Initial state, shared or per design (default: the paper's impact scenario).
     inputs : array_like (n, 9), (n + 1, 9), (N, n, 9), (N, n + 1, 9) or callable, optional
@@ -177,64 +181,109 @@ def simulate_batch(params_list, t_end: float = 10.0, x0=None, model: str = 'nonl
         only the per-design :data:`FIGURE_NAMES` (memory independent of ``t_end``).
     workers : int, optional
         Threads (default: the CPU count).
-    chunk : int
-        Ticks per compiled call (memory of one design in flight: chunk x 10 floats).
+    chunk : int, optional
+        Designs per compiled call (default: about 8 chunks per worker, at most 64 designs).
+    method : {'radau', 'fixed'}, optional
+        ``simulate(method='radau')`` (adaptive, dense output) or ``method='fixed'`` (the
+        simulator's tick) per design. Default: 'radau' without ``road`` and ``inputs``,
+        otherwise 'fixed'.
+    rtol, atol : float
+        Tolerances of the adaptive method (as ``simulate``).
 
     Returns
     -------
     BatchResult
 
     """
-    params_list = tuple(params_list)
-    if not params_list or not all(isinstance(p, Params) for p in params_list):
-        raise TypeError('params_list must be a non-empty sequence of Params')
+    P = packed_designs(params_list)
+    given = params_list if isinstance(params_list, np.ndarray) else tuple(params_list)
     if store not in STORE_MODES:
         raise ValueError(f'store = {store!r} rejected: allowed one of {", ".join(STORE_MODES)}')
-    for name, val in (('t_end', t_end), ('dt', dt)):
+    if method is None:
+        method = 'radau' if road is None and inputs is None else 'fixed'
+    if method not in METHODS:
+        raise ValueError(f'method = {method!r} rejected: allowed one of {", ".join(METHODS)}')
+    for name, val in (('t_end', t_end), ('dt', dt), ('rtol', rtol), ('atol', atol)):
         if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
             raise ValueError(f'{name} = {val!r} rejected: allowed > 0 and finite')
-    if not (isinstance(chunk, int) and chunk >= 1):
+    if chunk is not None and not (isinstance(chunk, int) and chunk >= 1):
         raise ValueError(f'chunk = {chunk!r} rejected: allowed an integer >= 1')
-    nd = len(params_list)
+    if workers is not None and not (isinstance(workers, int) and workers >= 1):
+        raise ValueError(f'workers = {workers!r} rejected: allowed an integer >= 1')
+    nd = P.shape[0]
     linear = is_linear(model)
     n, t = _time_grid(t_end, dt)
+    m = n + 1
     x0s = np.asarray(x0, dtype=np.float64) if x0 is not None else None
     if x0s is not None and x0s.ndim == 2:
         if x0s.shape[0] != nd:
             raise ValueError(f'x0 has shape {x0s.shape}: expected ({nd}, {N_STATES})')
-        x0s = [finite_state(r, f'x0[{i}]') for i, r in enumerate(x0s)]
+        X0 = np.stack([finite_state(r, f'x0[{i}]') for i, r in enumerate(x0s)])
     else:
-        x0s = [finite_state(x0)] * nd
+        X0 = finite_state(x0)[None, :]
     per_design = not callable(inputs) and inputs is not None and np.ndim(inputs) == 3
     if per_design and len(inputs) != nd:
         raise ValueError(f'inputs has {len(inputs)} designs: expected {nd}')
-    tables = [_input_table(u, n + 1, t) for u in inputs] if per_design else [
-        _input_table(inputs, n + 1, t)]
+    tables = np.stack([_input_table(u, m, t) for u in inputs] if per_design else [
+        _input_table(inputs, m, t)])
     if road is not None:  # sampled once, added to every design's table
-        R = np.zeros((n + 1, N_INPUTS))
+        R = np.zeros((m, N_INPUTS))
         _add_road(R, road, speed, t)
-        for U in tables:
-            U += R
-    tables = [np.ascontiguousarray(U) for U in tables]
+        tables += R[None]
+    tables = np.ascontiguousarray(tables)
 
-    def task(i):
-        return _run_one(x0s[i], tables[i if per_design else 0], params_list[i].as_array(),
-                        linear, float(dt), store, chunk)
+    keep_x, keep_s = store == 'states', store != 'figures'
+    fill = np.nan if method == 'radau' else 0.0
+    Xout = np.full((nd, m, N_STATES), fill) if keep_x else np.empty((0, m, N_STATES))
+    Sout = np.full((nd, 3, m), np.nan) if keep_s else np.empty((0, 3, 0))
+    sums = np.zeros((nd, 6))
+    sums[:, 4], sums[:, 5] = np.inf, -np.inf
+    xend = np.empty((nd, N_STATES))
+    info = np.zeros((nd, 4), dtype=np.int64)
+    if method == 'radau':
+        segs = [_segments(U) for U in tables]
+        nb = np.array([len(b) for b in segs], dtype=np.int64)
+        bounds = np.zeros((len(segs), int(nb.max())), dtype=np.int64)
+        for k, b in enumerate(segs):
+            bounds[k, :len(b)] = b
 
-    workers = workers or os.cpu_count() or 1
-    if workers == 1 or nd == 1:
-        out = [task(i) for i in range(nd)]
+        def run(lo, hi):
+            K.batch_adaptive(P, X0, linear, t, tables, bounds, nb, float(rtol), float(atol),
+                             MAX_STEPS, lo, hi, Xout, Sout, sums, xend, info)
     else:
-        with ThreadPoolExecutor(max_workers=min(workers, nd)) as pool:
-            out = list(pool.map(task, range(nd)))
-    X = np.stack([o[0] for o in out]) if store == 'states' else None
-    S = np.stack([o[1] for o in out]) if store != 'figures' else None
-    figs = np.stack([o[2] for o in out])
+        def run(lo, hi):
+            K.batch_fixed(P, X0, linear, tables, float(dt), TICK_RTOL, TICK_ATOL,
+                          TICK_MAX_NEWTON, TICK_MAX_HALVINGS, lo, hi, Xout, Sout, sums, xend,
+                          info)
+
+    workers = min(workers or os.cpu_count() or 1, nd)
+    size = chunk or max(1, min(64, -(-nd // (8 * workers))))
+    spans = [(lo, min(nd, lo + size)) for lo in range(0, nd, size)]
+    if workers == 1 or len(spans) == 1:
+        for lo, hi in spans:
+            run(lo, hi)
+    else:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            list(pool.map(lambda span: run(*span), spans))
+
+    ok = info[:, 0] == 0
+    a1 = P[:, FIELD_NAMES.index('a1')]
+    X0d = np.broadcast_to(X0, (nd, N_STATES))
+    ts0 = X0d[:, _TS]
+    d0 = X0d[:, _XH] - X0d[:, _XS] - a1 * (ts0 if linear else np.sin(ts0))
+    figs = np.column_stack([np.sqrt(sums[:, 0] / m), np.sqrt(sums[:, 1] / m), sums[:, 3],
+                            sums[:, 4], sums[:, 5], np.sqrt(sums[:, 2] / m),
+                            np.maximum(sums[:, 5] - d0, d0 - sums[:, 4])])
+    figs[~ok] = np.nan
+    if method == 'radau':
+        stats = {'steps': int(info[:, 1].sum()), 'rejected': int(info[:, 2].sum()),
+                 'rhs_evaluations': int(info[:, 3].sum())}
+    else:
+        stats = {'ticks': int(info[:, 1].sum()), 'newton_iterations': int(info[:, 2].sum()),
+                 'split_ticks': int(info[:, 3].sum())}
+    stats.update(workers=workers, chunks=len(spans), inputs=N_INPUTS)
     return BatchResult(
-        t=t, x=X, seat_acc=None if S is None else S[:, 0], floor_acc=None if S is None else
-        S[:, 1], seat_travel=None if S is None else S[:, 2],
-        figures={k: figs[:, j] for j, k in enumerate(FIGURE_NAMES)},
-        x_end=np.stack([o[3] for o in out]), ok=np.array([o[4] for o in out]),
-        params=params_list, model=model, dt=float(dt),
-        stats={'ticks': n * nd, 'newton_iterations': sum(o[5] for o in out),
-               'workers': min(workers, nd), 'inputs': N_INPUTS})
+        t=t, x=Xout if keep_x else None, seat_acc=Sout[:, 0] if keep_s else None,
+        floor_acc=Sout[:, 1] if keep_s else None, seat_travel=Sout[:, 2] if keep_s else None,
+        figures={k: figs[:, j] for j, k in enumerate(FIGURE_NAMES)}, x_end=xend, ok=ok,
+        params=given, model=model, dt=float(dt), stats=stats, method=method)
