@@ -298,3 +298,34 @@ def test_batch_rejects_bad_designs_naming_index_field_value_and_range():
         spectral_batch([Params()], coherence='full')
     with pytest.raises(ValueError, match='workers'):
         spectral_batch([Params()], workers=0)
+
+
+def test_the_condensed_structure_is_the_state_space_of_the_linear_model():
+    # The second-order matrices spectral_batch's condensed form assumes (docs/spectral.md),
+    # written out per element, against state_space (the compiled Jacobian and rhs columns).
+    for row in _random_designs(12, seed=7):
+        p = Params(**dict(zip(spectral.FIELD_NAMES, row)))
+        s, a1, t, ta = p.S, p.a1, p.T, p.T + p.A
+        # q = (x_u, x_s, x_h, θ_u, θ_s); unit-stiffness pattern of each element group
+        susp = np.zeros((5, 5))
+        susp[np.ix_([0, 1], [0, 1])] = 2.0 * np.array([[1.0, -1.0], [-1.0, 1.0]])
+        susp[np.ix_([3, 4], [3, 4])] = 2.0 * s * s * np.array([[1.0, -1.0], [-1.0, 1.0]])
+        g_seat = np.array([0.0, -1.0, 1.0, 0.0, -a1])
+        tyre = np.zeros((5, 5))
+        tyre[0, 0], tyre[3, 3] = 4.0, 2.0 * (ta * ta + t * t)
+        K = p.k_s * susp + p.k_h * np.outer(g_seat, g_seat) + p.k_t * tyre
+        C = p.C_s * susp + p.C_h * np.outer(g_seat, g_seat) + p.C_t * tyre
+        m = np.array([p.m_u, p.m_s, p.m_h, p.J_u, p.J_s])
+        Ez = np.zeros((5, 4))  # generalised force per unit road under tyres 1-4
+        Ez[0, :], Ez[3, :] = 1.0, [ta, t, -t, -ta]
+        A_ref = np.zeros((10, 10))
+        A_ref[0::2, 1::2] = np.eye(5)
+        A_ref[1::2, 0::2] = -K / m[:, None]
+        A_ref[1::2, 1::2] = -C / m[:, None]
+        B_ref = np.zeros((10, 9))
+        B_ref[1::2, 0:4] = p.k_t * Ez / m[:, None]
+        B_ref[1::2, 4:8] = p.C_t * Ez / m[:, None]
+        B_ref[5, 8], B_ref[3, 8], B_ref[9, 8] = 1.0 / p.m_h, -1.0 / p.m_s, -a1 / p.J_s
+        A, B = spectral.state_space(p)
+        np.testing.assert_allclose(A, A_ref, rtol=1e-12, atol=1e-12 * np.abs(A_ref).max())
+        np.testing.assert_allclose(B, B_ref, rtol=1e-12, atol=1e-12 * np.abs(B_ref).max())
