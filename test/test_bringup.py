@@ -21,7 +21,7 @@ services, topics, its exit code and the bag it writes, read with rosbags.
 """
 
 import ast
-import importlib
+import importlib.util
 import json
 from pathlib import Path
 import re
@@ -359,6 +359,26 @@ def test_every_layout_topic_is_published_by_bringup_with_the_fields_named(live):
         assert msg.name[index] == label.split()[0], (path, label, list(msg.name))
 
 
+# ====================================================================== installation
+@pytest.mark.parametrize('command, script', [('install', 'bringup'),
+                                             ('bdist_wheel', 'truckseat-bringup')])
+def test_setup_installs_the_command_the_launch_file_and_the_layout(monkeypatch, command,
+                                                                   script):
+    import setuptools
+
+    seen = {}
+    monkeypatch.setattr(setuptools, 'setup', lambda **kw: seen.update(kw))
+    monkeypatch.setattr(sys, 'argv', ['setup.py', command])
+    monkeypatch.chdir(ROOT)
+    code = compile((ROOT / 'setup.py').read_text(), str(ROOT / 'setup.py'), 'exec')
+    exec(code, {'__name__': '__main__', '__file__': str(ROOT / 'setup.py')})
+    scripts = seen['entry_points']['console_scripts']
+    assert f'{script} = truckseat_ros.ros.bringup:main' in scripts
+    files = dict(seen['data_files'])
+    assert files['share/truckseat_ros/launch'] == ['launch/sim_controller.launch.py']
+    assert files['share/truckseat_ros/foxglove'] == ['foxglove/truckseat_layout.json']
+
+
 # ====================================================================== launch file
 def test_the_launch_file_parses_and_names_only_installed_executables():
     tree = ast.parse(LAUNCH.read_text())
@@ -375,12 +395,87 @@ def test_the_launch_file_parses_and_names_only_installed_executables():
                for n in tree.body)
 
 
-def _launch_module():
-    pytest.importorskip('launch_ros', reason='launch_ros is not installed (no full ROS 2)')
+class _Action:
+    """Stand-in of a launch action: keeps its arguments."""
+
+    def __init__(self, *args, **kwargs):
+        self.args, self.kwargs = args, kwargs
+
+
+class _Context:
+    def __init__(self, configurations):
+        self.launch_configurations = configurations
+
+
+def _stub_launch(monkeypatch):
+    """Put stand-ins of ``launch`` and ``launch_ros`` in sys.modules (where they are missing)."""
+    import types
+
+    mods = {name: types.ModuleType(name) for name in
+            ('launch', 'launch.actions', 'launch_ros', 'launch_ros.actions')}
+    mods['launch'].LaunchDescription = _Action
+    for name in ('DeclareLaunchArgument', 'OpaqueFunction', 'Shutdown'):
+        setattr(mods['launch.actions'], name, type(name, (_Action,), {}))
+    mods['launch_ros.actions'].Node = type('Node', (_Action,), {})
+    for name, module in mods.items():
+        monkeypatch.setitem(sys.modules, name, module)
+
+
+def _load_launch_file():
     spec = importlib.util.spec_from_file_location('sim_controller_launch', LAUNCH)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+@pytest.mark.parametrize('args, nodes', [
+    ({}, {'sim': {}, 'seat_controller': {}}),
+    ({'law': 'lqr', 'lockstep': 'true', 'real_time_factor': '0', 'duration': '10',
+      'road_class': 'C', 'speed': '25'},
+     {'sim': {'lockstep': True, 'real_time_factor': 0.0, 'duration': 10.0,
+              'road_class': 'C', 'vehicle_speed': 25.0},
+      'seat_controller': {'law': 'lqr'}}),
+    ({'law': 'none', 'road': 'true', 'road_class': 'D', 'speed': '20',
+      'record_path': 'runs/x', 'params_file': '/tmp/p.yaml'},
+     {'sim': {'publish_clock': True, 'vehicle_speed': 20.0},
+      'road': {'use_sim_time': True, 'road_class': 'D', 'vehicle_speed': 20.0},
+      'record': {'output': 'runs/x'}}),
+])
+def test_the_launch_arguments_select_the_nodes_and_their_parameters(monkeypatch, args, nodes):
+    # launch/launch_ros are not installable here: stand-ins record what the file asks for
+    from truckseat_ros.core.params import PARAMETER_BY_NAME, validate
+    from truckseat_ros.ros.seat_controller_node import check
+
+    _stub_launch(monkeypatch)
+    module = _load_launch_file()
+    desc = module.generate_launch_description()
+    (entities,) = desc.args
+    declared = {e.args[0]: e.kwargs['default_value'] for e in entities
+                if type(e).__name__ == 'DeclareLaunchArgument'}
+    assert {'law', 'lockstep', 'record_path', 'road_class', 'speed', 'params_file'} <= set(
+        declared)
+    (opaque,) = [e for e in entities if type(e).__name__ == 'OpaqueFunction']
+    made = opaque.kwargs['function'](_Context(dict(declared, **args)))
+    got = {n.kwargs['executable']: n.kwargs for n in made}
+    assert set(got) == set(nodes)
+    files = [args['params_file']] if 'params_file' in args else []
+    for exe, kw in got.items():
+        assert kw['package'] == 'truckseat_ros'
+        assert kw['parameters'][:-1] == files  # the file first: the arguments override it
+        assert kw['parameters'][-1] == nodes[exe], exe
+        for name, value in kw['parameters'][-1].items():  # each value as the node takes it
+            if exe == 'seat_controller':
+                check(name, value)
+            elif name in PARAMETER_BY_NAME:  # (lockstep: once the simulator has it)
+                validate(name, value)
+            else:
+                assert name in ('use_sim_time', 'output', 'lockstep'), name
+    assert 'on_exit' in got['sim']  # the launch ends with the simulator
+
+
+def _launch_module():
+    pytest.importorskip('launch_ros', reason='launch_ros is not installed (no full ROS 2)')
+    return _load_launch_file()
 
 
 @pytest.mark.parametrize('args, expected', [
