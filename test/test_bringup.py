@@ -403,6 +403,8 @@ class _Action:
 
 
 class _Context:
+    """Stand-in of a launch context: the launch configurations only."""
+
     def __init__(self, configurations):
         self.launch_configurations = configurations
 
