@@ -290,6 +290,10 @@ def test_batch_rejects_bad_designs_naming_index_field_value_and_range():
         spectral_batch([])
     with pytest.raises(ParameterError, match=r'designs\[1\]'):
         spectral_batch([Params(), 'soft'])
+    with pytest.raises(ParameterError, match=f'designs = .*allowed .*{N_PARAMS}'):
+        spectral_batch([list(Params().as_array()), [1.0, 2.0]])
+    assert spectral_batch(Params())['a_w'].shape == (1,)
+    assert spectral_batch(iter([Params(), Params(k_h=2e3)]))['a_w'].shape == (2,)
     with pytest.raises(ValueError, match='speed'):
         spectral_batch([Params()], speed=-1.0)
     with pytest.raises(ValueError, match='n_freq'):

@@ -192,7 +192,7 @@ def spectral_response(params: Params | None = None, road_class: str = 'C', gd0: 
 # |H_anti|²) / 2``. Nothing is inverted but scalars: a few dozen flops per design and
 # frequency instead of a 10x10 complex solve.
 
-#: Keys of :func:`spectral_batch` (the (N,) arrays) in the kernel's column order.
+#: Keys of the (N,) arrays :func:`spectral_batch` returns.
 BATCH_KEYS = ('a_w', 'floor_a_w', 'seat_acc_rms', 'travel_rms', 'a_w_m0', 'a_w_m2',
               'travel_m0', 'travel_m2')
 #: Default frequencies of :func:`spectral_batch` (convergence: docs/spectral.md).
@@ -296,34 +296,38 @@ def _batch_numpy(lin, w, c, w2k, xk, pexp, gam, gi, out, chunk=2048):
 
 def _packed_designs(designs) -> np.ndarray:
     """Return the (N, N_PARAMS) packed parameters, each entry checked against the table."""
-    if isinstance(designs, np.ndarray) or not all(isinstance(d, Params) for d in designs):
-        if not isinstance(designs, np.ndarray):
-            bad = next(i for i, d in enumerate(designs) if not isinstance(d, Params))
-            if not isinstance(designs[bad], (list, tuple, np.ndarray)):
-                raise ParameterError(f'designs[{bad}]', designs[bad],
+    if isinstance(designs, Params):
+        designs = [designs]
+    if not isinstance(designs, np.ndarray):
+        designs = list(designs)
+        if designs and all(isinstance(d, Params) for d in designs):
+            return np.stack([d.as_array() for d in designs])
+        for i, d in enumerate(designs):
+            if not isinstance(d, (Params, list, tuple, np.ndarray)):
+                raise ParameterError(f'designs[{i}]', d,
                                      f'a Params or a row of {N_PARAMS} packed parameters')
+    try:
         P = np.asarray(designs)
-        if P.ndim != 2 or P.shape[0] < 1 or P.shape[1] != N_PARAMS or P.dtype.kind not in 'fiu':
-            raise ParameterError('designs', f'array of shape {P.shape}, dtype {P.dtype}',
-                                 f'a non-empty sequence of Params or a real (N, {N_PARAMS}) '
-                                 'array in Params.as_array() order')
-        P = np.ascontiguousarray(P, dtype=np.float64)
-        for k, name in enumerate(FIELD_NAMES):
-            spec = PARAMETER_BY_NAME[name]
-            col = P[:, k]
-            ok = np.isfinite(col) & (col <= spec.high) & (
-                col > spec.low if spec.low_open else col >= spec.low)
-            if not ok.all():
-                i = int(np.argmin(ok))
-                try:
-                    spec.validate(float(col[i]))
-                except ParameterError as err:
-                    raise ParameterError(f'designs[{i}].{name}', float(col[i]), err.allowed,
-                                         spec.unit) from None
-        return P
-    if len(designs) == 0:
-        raise ParameterError('designs', designs, 'at least one design')
-    return np.stack([d.as_array() for d in designs])
+    except ValueError:  # ragged rows
+        P = np.asarray(designs, dtype=object)
+    if P.ndim != 2 or P.shape[0] < 1 or P.shape[1] != N_PARAMS or P.dtype.kind not in 'fiu':
+        raise ParameterError('designs', f'array of shape {P.shape}, dtype {P.dtype}',
+                             f'a non-empty sequence of Params or a real (N, {N_PARAMS}) '
+                             'array in Params.as_array() order')
+    P = np.ascontiguousarray(P, dtype=np.float64)
+    for k, name in enumerate(FIELD_NAMES):
+        spec = PARAMETER_BY_NAME[name]
+        col = P[:, k]
+        ok = np.isfinite(col) & (col <= spec.high) & (
+            col > spec.low if spec.low_open else col >= spec.low)
+        if not ok.all():
+            i = int(np.argmin(ok))
+            try:
+                spec.validate(float(col[i]))
+            except ParameterError as err:
+                raise ParameterError(f'designs[{i}].{name}', float(col[i]), err.allowed,
+                                     spec.unit) from None
+    return P
 
 
 def spectral_batch(designs, road_class: str = 'C', gd0: float = 0.0, speed: float = 25.0,
