@@ -15,6 +15,9 @@
 """The linear model's spectral response against time-domain simulation and analytic values."""
 
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -333,3 +336,18 @@ def test_the_condensed_structure_is_the_state_space_of_the_linear_model():
         A, B = spectral.state_space(p)
         np.testing.assert_allclose(A, A_ref, rtol=1e-12, atol=1e-12 * np.abs(A_ref).max())
         np.testing.assert_allclose(B, B_ref, rtol=1e-12, atol=1e-12 * np.abs(B_ref).max())
+
+
+def test_without_numba_the_numpy_path_gives_the_same_figures(tmp_path):
+    # TRUCKSEAT_NO_JIT=1: spectral_batch runs _batch_numpy (and the kernels are plain Python).
+    P = _random_designs(3, seed=11)
+    np.save(tmp_path / 'p.npy', P)
+    code = ('import sys, numpy as np; from truckseat_ros.analysis import spectral as s; '
+            'assert not s.JIT_ENABLED; b = s.spectral_batch(np.load(sys.argv[1]), n_freq=80); '
+            'np.save(sys.argv[2], np.stack([b[k] for k in s.BATCH_KEYS]))')
+    env = dict(os.environ, TRUCKSEAT_NO_JIT='1')
+    subprocess.run([sys.executable, '-c', code, str(tmp_path / 'p.npy'),
+                    str(tmp_path / 'out.npy')], check=True, env=env, timeout=300)
+    b = spectral_batch(P, n_freq=80)
+    np.testing.assert_allclose(np.load(tmp_path / 'out.npy'),
+                               np.stack([b[k] for k in spectral.BATCH_KEYS]), rtol=1e-12)
