@@ -339,26 +339,27 @@ def _time_scores(t, seat, floor, travel, force, ok, sc: Scenario) -> dict:
     from . import comfort
 
     fs = 1.0 / sc.dt
-    keep = t >= sc.settle - 0.5 * sc.dt
+    k0 = int(np.searchsorted(t, sc.settle - 0.5 * sc.dt))  # the scored record: t >= settle
     n = len(ok)
     out = _nan_scores([k for k, _u, _d in TIME_SCORES], n)
-    good = np.asarray(ok, bool) & np.all(np.isfinite(seat), axis=1) & np.all(
-        np.isfinite(floor), axis=1)
+    good = np.asarray(ok, bool) & np.isfinite(seat).all(axis=1) & np.isfinite(floor).all(
+        axis=1)
     if not good.any():
         return out
-    s, f, d, fh = (a[good][:, keep] for a in (seat, floor, travel, force))
+    rows = slice(None) if good.all() else good  # views unless some design failed
+    s, f, d, fh = (a[rows, k0:] for a in (seat, floor, travel, force))
     sos = comfort.weighting_sos('Wk', fs)  # the comfort module's filter, over every design
     sw, fw = sosfilt(sos, s, axis=1), sosfilt(sos, f, axis=1)
-    rows = {k: [] for k in ('seat_acc_a_w_m_s2', 'seat_acc_vdv_m_s1_75', 'seat_acc_mtvv_m_s2',
+    per = {k: [] for k in ('seat_acc_a_w_m_s2', 'seat_acc_vdv_m_s1_75', 'seat_acc_mtvv_m_s2',
                             'floor_acc_a_w_m_s2', 'seat_acc_crest_factor')}
     for i in range(len(s)):
-        rows['seat_acc_a_w_m_s2'].append(comfort.weighted_rms(sw[i], fs))
-        rows['seat_acc_vdv_m_s1_75'].append(comfort.vdv(sw[i], fs))
-        rows['seat_acc_mtvv_m_s2'].append(comfort.mtvv(sw[i], fs, tau=MTVV_TAU_S,
-                                                       method=MTVV_METHOD))
-        rows['floor_acc_a_w_m_s2'].append(comfort.weighted_rms(fw[i], fs))
-        rows['seat_acc_crest_factor'].append(comfort.crest_factor(sw[i], fs))
-    vals = {k: np.array(v) for k, v in rows.items()}
+        per['seat_acc_a_w_m_s2'].append(comfort.weighted_rms(sw[i], fs))
+        per['seat_acc_vdv_m_s1_75'].append(comfort.vdv(sw[i], fs))
+        per['seat_acc_mtvv_m_s2'].append(comfort.mtvv(sw[i], fs, tau=MTVV_TAU_S,
+                                                      method=MTVV_METHOD))
+        per['floor_acc_a_w_m_s2'].append(comfort.weighted_rms(fw[i], fs))
+        per['seat_acc_crest_factor'].append(comfort.crest_factor(sw[i], fs))
+    vals = {k: np.array(v) for k, v in per.items()}
     a_w, floor_aw = vals['seat_acc_a_w_m_s2'], vals['floor_acc_a_w_m_s2']
     vals['seat_acc_a8_m_s2'] = np.array([comfort.daily_exposure(a, EXPOSURE_S) for a in a_w])
     with np.errstate(divide='ignore', invalid='ignore'):
@@ -369,35 +370,38 @@ def _time_scores(t, seat, floor, travel, force, ok, sc: Scenario) -> dict:
     vals['seat_travel_rms_m'] = np.sqrt(np.mean(d * d, axis=1))
     vals['seat_force_peak_n'] = np.max(np.abs(fh), axis=1)
     if sc.kind == 'impact':
-        vals['seat_travel_excursion_m'] = np.max(np.abs(d - travel[good][:, :1]), axis=1)
+        vals['seat_travel_excursion_m'] = np.max(np.abs(d - travel[rows, :1]), axis=1)
     for k, v in vals.items():
         out[k][good] = v
     return out
 
 
-def _seat_force(res, params, sc: Scenario) -> np.ndarray:
-    """Seat spring + damper force (B, T): the batch's own series, else from its states."""
+def _seat_force(res, packed: np.ndarray) -> np.ndarray:
+    """
+    Seat spring + damper force F_h (B, T) [N]: the batch's own series if it has one.
+
+    Otherwise from the seat's equation of motion (3): the seat mass carries only the seat
+    spring and damper (no actuator force in a sweep, gravity out by assumption A2), so
+    ``|F_h| = m_h |x_h''|`` exactly (a test holds it to ``derived_series``).
+    """
     force = getattr(res, 'seat_force', None)
     if force is not None:
         return force
-    from .runs import derived_series
-
-    return np.stack([derived_series(res.x[i], p, sc.model)['seat_force']
-                     for i, p in enumerate(params)])
+    return packed[:, FIELD_INDEX['m_h'], None] * res.seat_acc
 
 
-def _simulate(params: list, sc: Scenario, threads, seed: int | None):
-    from truckseat_ros.core.batch import BatchResult, simulate_batch
+def _simulate(packed: np.ndarray, sc: Scenario, threads, seed: int | None):
+    from truckseat_ros.core import batch
 
-    force_from_batch = 'seat_force' in BatchResult.__dataclass_fields__
     kw: dict[str, Any] = {'t_end': sc.duration, 'model': sc.model, 'dt': sc.dt,
-                          'workers': threads,
-                          'store': 'series' if force_from_batch else 'states'}
+                          'workers': threads, 'store': 'series'}
     if _batch_has_method():
         kw['method'] = sc.integrator
     if seed is not None:
         kw.update(x0=np.zeros(10), road=_road(sc.road_class, seed), speed=float(sc.speed))
-    return simulate_batch(params, **kw)
+    designs = (packed if hasattr(batch, 'packed_designs') else
+               [Params(**dict(zip(FIELD_NAMES, r))) for r in packed])
+    return batch.simulate_batch(designs, **kw)
 
 
 def _spectral_scores(packed: np.ndarray, sc: Scenario, threads) -> dict:
@@ -454,23 +458,21 @@ def evaluate_batch(index: Sequence[int], rows: np.ndarray, names: Sequence[str],
 
     rows = np.atleast_2d(np.asarray(rows, dtype=np.float64))
     keys = [k for k, _u, _d in scenario.scores()]
-    if scenario.method == 'spectral':  # packed rows: no dataclass per design
-        packed = np.tile(Params().as_array(), (len(rows), 1))
-        for j, name in enumerate(names):
-            packed[:, FIELD_INDEX[name]] = rows[:, j]
+    packed = np.tile(Params().as_array(), (len(rows), 1))  # no dataclass per design
+    for j, name in enumerate(names):
+        packed[:, FIELD_INDEX[name]] = rows[:, j]
+    if scenario.method == 'spectral':
         sc = _spectral_scores(packed, scenario, threads)
         ok = np.all([np.isfinite(sc[k]) for k in ('seat_acc_a_w_m_s2', 'seat_travel_rms_m')],
                     axis=0)
     else:
-        base = Params()
-        params = [base.replace(**dict(zip(names, map(float, r)))) for r in rows]
         seeds = range(scenario.seeds) if scenario.kind == 'road' else [None]
         acc = []
         ok = np.ones(len(rows), bool)
         for seed in seeds:
-            res = _simulate(params, scenario, threads, seed)
+            res = _simulate(packed, scenario, threads, seed)
             acc.append(_time_scores(res.t, res.seat_acc, res.floor_acc, res.seat_travel,
-                                    _seat_force(res, params, scenario), res.ok, scenario))
+                                    _seat_force(res, packed), res.ok, scenario))
             ok &= np.asarray(res.ok, bool)
         sc = {k: np.mean([a[k] for a in acc], axis=0) for k in keys}  # mean over seeds
         ok &= np.isfinite(sc['seat_acc_a_w_m_s2'])
