@@ -104,6 +104,8 @@ DEFAULT_TRAVEL = {('impact', 'time'): 'seat_travel_excursion_m',
 TARGET_TASK_S = 2.0
 #: ... unless that leaves fewer tasks than this (every worker of a small cluster gets work).
 MIN_TASKS = 8
+#: ... and holds at most this many samples per series (about 40 MB of float64 each).
+MAX_BATCH_SAMPLES = 5_000_000
 #: Estimated cost per design and second of horizon [s] (2-core machine, one thread).
 COST_PER_S = {'radau': 2e-4, 'fixed': 8e-3}
 #: Estimated cost of one spectral design [s] (independent of the duration).
@@ -509,11 +511,15 @@ def default_batch_size(scenario: Scenario, n_designs: int) -> int:
     """
     Designs per batch: a task takes >= :data:`TARGET_TASK_S`, unless that leaves < 8 tasks.
 
+    Time-domain batches also hold at most :data:`MAX_BATCH_SAMPLES` samples per series.
+
     Depends only on the scenario and the number of designs (never on where the sweep runs),
     so the batches, and their hashes, are the same in-process and on any cluster.
     """
     per = max(scenario.cost_per_design(), 1e-12)
     size = min(math.ceil(TARGET_TASK_S / per), math.ceil(n_designs / MIN_TASKS))
+    if scenario.method == 'time':  # bounded memory: B x T samples per series
+        size = min(size, MAX_BATCH_SAMPLES // (round(scenario.duration / scenario.dt) + 1))
     return int(max(1, size))
 
 
