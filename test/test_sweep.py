@@ -311,3 +311,26 @@ def test_cli_usage_errors(tmp_path, capsys, extra, words):
     err = capsys.readouterr().err
     for w in words:
         assert w in err
+
+
+def test_cli_spectral_sweep(tmp_path, capsys):
+    out = tmp_path / 'spec'
+    code = cli.main(['sweep', '-o', str(out), '--param', 'k_h=500:20000:log', '--param',
+                     'C_h=50:5000:log', '--model', 'linear', '--method', 'spectral',
+                     '--designs', '200', '--travel-limit', '0.05', '--no-progress'])
+    assert code == 0, capsys.readouterr().err
+    df = pd.read_parquet(out / 'results.parquet')
+    assert len(df) == 200 and df['ok'].all()
+    assert 'seat_travel_peak_gauss_m' in (out / 'summary.md').read_text()
+    assert 'stationary Gaussian' in (out / 'summary.md').read_text()
+
+
+def test_module_imports_neither_rclpy_nor_dask():
+    import subprocess
+    import sys
+
+    code = ('import sys, truckseat_ros.analysis.sweep, truckseat_ros.cli.study_sweep; '
+            "print(sorted(m for m in ('rclpy', 'distributed', 'dask') if m in sys.modules))")
+    res = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         check=True)
+    assert res.stdout.strip() == '[]'

@@ -743,7 +743,8 @@ def sweep_figures(result: SweepResult, travel_limit: float | None = None,
     front = pareto_front(np.where(ok, x, np.nan), y)
     fig, ax = figure()
     ax = ax[0, 0]
-    ax.scatter(x[ok], y[ok], s=8, color='0.6', label='designs')
+    ax.scatter(x[ok], y[ok], s=float(np.clip(4000.0 / max(len(df), 1), 1.0, 8.0)), color='0.6',
+               linewidths=0, label='designs')
     o = np.argsort(x[front])
     ax.plot(x[front][o], y[front][o], 'o-', color='C3', markersize=4, label='Pareto front')
     if travel_limit is not None:
@@ -763,6 +764,7 @@ def sweep_figures(result: SweepResult, travel_limit: float | None = None,
     scores = scores or [k for k in (a_w, travel, 'seat_acc_vdv_m_s1_75', 'seat_value',
                                     'seat_force_peak_n') if k in units]
     specs = {p: PARAMETER_BY_NAME[p] for p in names}
+    size = float(np.clip(12000.0 / max(len(df), 1), 1.0, 30.0))  # markers for N designs
     scale = {p.name: p.scale for p in result.space}
     for key in scores:
         fig, ax = figure()
@@ -775,7 +777,8 @@ def sweep_figures(result: SweepResult, travel_limit: float | None = None,
             ax.set_ylabel(f'{key} [{units[key]}]')
         else:
             p1 = names[1]
-            art = ax.scatter(df[p0], df[p1], c=v, s=30, marker='s', cmap='viridis')
+            art = ax.scatter(df[p0], df[p1], c=v, s=size, marker='s', cmap='viridis',
+                             linewidths=0)
             fig.colorbar(art, ax=ax, label=f'{key} [{units[key]}]')
             ax.set_ylabel(f'{p1} [{specs[p1].unit}]')
             if scale.get(p1, _guess_log(df[p1])) == 'log':
