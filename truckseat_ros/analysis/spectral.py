@@ -203,40 +203,67 @@ _COLUMNS = np.array([FIELD_INDEX[n] for n in _LINEAR_FIELDS])
 _GAMMA_TABLE = 1 << 20  # largest coherence table (separations x frequencies) kept
 
 
-@njit(fastmath={'nsz', 'arcp', 'contract', 'afn', 'reassoc'})
-def _inv(z):
-    """Return ``1 / z`` as ``conj(z) / |z|²`` (scalars or arrays)."""
-    return z.conjugate() / (z.real * z.real + z.imag * z.imag)
+# Compiled with LLVM fast-math but without its no-NaN/no-Inf assumptions (an undamped design
+# hit exactly at a resonance still gives inf/NaN, not a wrong finite number), and numpy's
+# error model (a division by zero gives inf instead of raising): the check that raises is a
+# branch that keeps the frequency loop from being vectorised.
+_FAST = {'fastmath': {'nsz', 'arcp', 'contract', 'afn', 'reassoc'}, 'error_model': 'numpy'}
 
 
-@njit(fastmath={'nsz', 'arcp', 'contract', 'afn', 'reassoc'})
+@njit(inline='always', **_FAST)
+def _cmul(ar, ai, br, bi):
+    """Return ``(a b).real, (a b).imag`` of complex numbers given as real pairs."""
+    return ar * br - ai * bi, ar * bi + ai * br
+
+
+@njit(inline='always', **_FAST)
+def _cinv(ar, ai):
+    """Return ``(1 / a).real, (1 / a).imag`` of a complex number given as a real pair."""
+    d = 1.0 / (ar * ar + ai * ai)
+    return ar * d, -ai * d
+
+
+@njit(inline='always', **_FAST)
 def _point(w, kt, ct, ks, cs, kh, ch, mu, ms, mh, ju, js, s, a1, t, a):
     """
     Return ``|Y_sym|², |Y_anti|², |z_h / D_hh|², |m_h / D_hh|²`` at ``ω = w`` [rad/s].
 
-    Only arithmetic: the same code runs on scalars (compiled) and on broadcast arrays (numpy).
+    Real arithmetic only (complex numbers as real pairs, so that the compiled frequency loop
+    vectorises); the same code runs on scalars (compiled) and on broadcast arrays (numpy).
     """
     w2 = w * w
-    zt = kt + 1j * w * ct
-    zs = ks + 1j * w * cs
-    zh = kh + 1j * w * ch
     s2 = s * s
-    iuu = _inv(4.0 * zt + 2.0 * zs - w2 * mu)
-    irr = _inv(2.0 * zt * ((t + a) ** 2 + t * t) + 2.0 * s2 * zs - w2 * ju)
-    ihh = _inv(zh - w2 * mh)
-    e = -w2 * mh * zh * ihh
-    zs2 = zs * zs
-    bs = 2.0 * zs - w2 * ms - 4.0 * zs2 * iuu
-    bt = 2.0 * s2 * zs - w2 * js - 4.0 * s2 * s2 * zs2 * irr
-    zszt = zs * zt * _inv(bs * bt + e * (bt + a1 * a1 * bs))
-    ys = 8.0 * zszt * iuu * bt
-    ya = (4.0 * a1 * s2 * (2.0 * t + a)) * zszt * irr * bs
-    ih2 = ihh.real * ihh.real + ihh.imag * ihh.imag
-    return (ys.real * ys.real + ys.imag * ys.imag, ya.real * ya.real + ya.imag * ya.imag,
-            (zh.real * zh.real + zh.imag * zh.imag) * ih2, mh * mh * ih2)
+    lever2 = (t + a) ** 2 + t * t
+    zsr, zsi = ks, w * cs
+    zhr, zhi = kh, w * ch
+    iur, iui = _cinv(4.0 * kt + 2.0 * ks - w2 * mu, w * (4.0 * ct + 2.0 * cs))
+    irr, iri = _cinv(2.0 * kt * lever2 + 2.0 * s2 * ks - w2 * ju,
+                     w * (2.0 * ct * lever2 + 2.0 * s2 * cs))
+    ihr, ihi = _cinv(kh - w2 * mh, w * ch)
+    er, ei = _cmul(zhr, zhi, ihr, ihi)
+    er, ei = -w2 * mh * er, -w2 * mh * ei
+    z2r, z2i = _cmul(zsr, zsi, zsr, zsi)
+    xr, xi = _cmul(z2r, z2i, iur, iui)
+    bsr, bsi = 2.0 * zsr - w2 * ms - 4.0 * xr, 2.0 * zsi - 4.0 * xi
+    xr, xi = _cmul(z2r, z2i, irr, iri)
+    btr, bti = (2.0 * s2 * zsr - w2 * js - 4.0 * s2 * s2 * xr,
+                2.0 * s2 * zsi - 4.0 * s2 * s2 * xi)
+    pr, pi = _cmul(bsr, bsi, btr, bti)
+    qr, qi = _cmul(er, ei, btr + a1 * a1 * bsr, bti + a1 * a1 * bsi)
+    dr, di = _cinv(pr + qr, pi + qi)
+    xr, xi = _cmul(zsr, zsi, kt, w * ct)
+    zr, zi = _cmul(xr, xi, dr, di)  # z_s z_t / det
+    xr, xi = _cmul(zr, zi, iur, iui)
+    xr, xi = _cmul(xr, xi, btr, bti)
+    ys2 = 64.0 * (xr * xr + xi * xi)
+    xr, xi = _cmul(zr, zi, irr, iri)
+    xr, xi = _cmul(xr, xi, bsr, bsi)
+    ya = 4.0 * a1 * s2 * (2.0 * t + a)
+    ih2 = ihr * ihr + ihi * ihi
+    return (ys2, ya * ya * (xr * xr + xi * xi), (zhr * zhr + zhi * zhi) * ih2, mh * mh * ih2)
 
 
-@njit(fastmath={'nsz', 'arcp', 'contract', 'afn', 'reassoc'})
+@njit(**_FAST)
 def _batch_kernel(lin, w, c, w2k, xk, pexp, gam, gi, out):
     """
     Accumulate the six spectral integrals of each row of ``lin``.
@@ -245,26 +272,28 @@ def _batch_kernel(lin, w, c, w2k, xk, pexp, gam, gi, out):
     weight times ``Gz / 2``; ``w2k`` (F,): ``|W|²``; ``xk`` (F,): ``2π n / Ω_p`` (coherence
     ``(1 + (xk b)²)^-pexp``, b = 2T + A; ``pexp`` = 0: independent tracks), or, when ``gam``
     (U, F) has rows, the coherence ``gam[gi[i]]`` of design i (shared separations, computed
-    once); ``out`` (N, 6):
-    ``∫ |W|² G_seat``, ``∫ |W|² G_floor``, ``∫ G_seat``, ``∫ G_travel``, ``∫ ω² |W|² G_seat``,
-    ``∫ ω² G_travel`` (df).
+    once); ``out`` (N, 6): ``∫ |W|² G_seat``, ``∫ |W|² G_floor``, ``∫ G_seat``,
+    ``∫ G_travel``, ``∫ ω² |W|² G_seat``, ``∫ ω² G_travel`` (df).
     """
+    nf = w.shape[0]
+    g = np.zeros(nf)
     for i in range(lin.shape[0]):
         kt, ct, ks, cs, kh, ch, mu, ms, mh, ju, js, s, a1, t, a = (
             lin[i, 0], lin[i, 1], lin[i, 2], lin[i, 3], lin[i, 4], lin[i, 5], lin[i, 6],
             lin[i, 7], lin[i, 8], lin[i, 9], lin[i, 10], lin[i, 11], lin[i, 12], lin[i, 13],
             lin[i, 14])
-        b = 2.0 * t + a
+        if gam.shape[0]:
+            g[:] = gam[gi[i]]
+        elif pexp != 0.0:
+            b = 2.0 * t + a
+            for j in range(nf):
+                g[j] = (1.0 + (xk[j] * b) ** 2) ** -pexp
         s_aw = s_floor = s_seat = s_travel = m2_aw = m2_travel = 0.0
-        for j in range(w.shape[0]):
+        for j in range(nf):
             ys2, ya2, hs2, ht2 = _point(w[j], kt, ct, ks, cs, kh, ch, mu, ms, mh, ju, js, s,
                                         a1, t, a)
-            if gam.shape[0]:
-                g = gam[gi[i], j]
-            else:
-                g = 0.0 if pexp == 0.0 else (1.0 + (xk[j] * b) ** 2) ** -pexp
             wj2 = w[j] * w[j]
-            q = c[j] * ((1.0 + g) * ys2 + (1.0 - g) * ya2) * (wj2 * wj2)  # floor acc
+            q = c[j] * ((1.0 + g[j]) * ys2 + (1.0 - g[j]) * ya2) * (wj2 * wj2)  # floor acc
             seat = q * hs2
             weighted = seat * w2k[j]
             travel = q * ht2
