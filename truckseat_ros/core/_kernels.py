@@ -74,7 +74,7 @@ def layout_stamp():
     return LAYOUT_STAMP
 
 
-@njit
+@njit(inline='always')
 def element_laws_into(p, linear, law):
     """Fill ``law`` (6, 7) with the per-element coefficients of :func:`element_laws`."""
     law[:, :] = 0.0
@@ -97,7 +97,7 @@ def element_laws(p, linear):
     return law
 
 
-@njit
+@njit(inline='always')
 def geometry_into(x, u, p, linear, d, v, G, H, qd):
     """:func:`geometry` into preallocated ``d``, ``v`` (7,), ``G``, ``H`` (7, 5), ``qd`` (5,)."""
     xu, xs, xh, tu, ts = x[0], x[2], x[4], x[6], x[8]
@@ -154,7 +154,7 @@ def geometry(x, u, p, linear):
     return d, v, G, H
 
 
-@njit
+@njit(inline='always')
 def element_forces_into(d, v, law, out):
     """:func:`element_forces` into a preallocated ``out`` (2, 7)."""
     for i in range(NE):
@@ -196,7 +196,7 @@ def generalized_forces(x, u, p, linear):
     return _project(G, element_forces(d, v, element_laws(p, linear)), u)
 
 
-@njit
+@njit(inline='always')
 def rhs_into(x, u, p, linear, dx):
     """
     State derivative ``x' = f(x, u)`` into a preallocated ``dx`` (10,), with scalars only.
@@ -257,7 +257,7 @@ def rhs(x, u, p, linear):
     return dx
 
 
-@njit
+@njit(inline='always')
 def seat_series(x, u, p, linear):
     """
     Seat acceleration, floor acceleration [m/s²] and seat travel [m] of state ``x``.
@@ -298,7 +298,7 @@ def seat_series(x, u, p, linear):
     return -fh / p[M_H], floor, dh
 
 
-@njit
+@njit(inline='always')
 def jacobian_blocks_into(x, u, p, linear, AB, GH, jw):
     """
     Write the non-trivial rows of the analytic Jacobian of :func:`rhs` into ``AB``.
@@ -399,7 +399,7 @@ def workspace(n):
             np.empty((2, NQ), np.complex128))
 
 
-@njit
+@njit(inline='always')
 def reduced_factor_into(AB, mu, lu, piv):
     """
     Factor ``μ I - J`` through its 5 x 5 Schur complement ``μ² I - μ B - A`` into ``lu``.
@@ -415,7 +415,7 @@ def reduced_factor_into(AB, mu, lu, piv):
     lu_factor_into(lu, piv)
 
 
-@njit
+@njit(inline='always')
 def reduced_solve_into(lu, piv, mu, AB, r, out, w):
     """
     Solve ``(μ I - J) out = r`` (10,) with the factors of :func:`reduced_factor_into`.
@@ -435,7 +435,7 @@ def reduced_solve_into(lu, piv, mu, AB, r, out, w):
         out[2 * j + 1] = mu * w[1, j] - r[2 * j]
 
 
-@njit
+@njit(inline='always')
 def lu_factor_into(lu, piv):
     """In-place LU factorisation with partial pivoting of ``lu`` (real or complex); ``piv`` out."""
     n = lu.shape[0]
@@ -480,7 +480,7 @@ def lu_factor(a):
     return lu, piv
 
 
-@njit
+@njit(inline='always')
 def lu_solve_into(lu, piv, b, x):
     """Solve ``A x = b`` into ``x`` with the factors of :func:`lu_factor` (``x`` is not ``b``)."""
     n = lu.shape[0]
@@ -506,7 +506,7 @@ def lu_solve(lu, piv, b):
     return x
 
 
-@njit
+@njit(inline='always')
 def radau_solve_into(x, u, p, linear, h, Z0, rtol, atol, tol, max_iter, ws):
     """
     Solve one Radau IIA step of ``h`` from ``x`` for the stage increments, in ``ws``.
@@ -683,7 +683,7 @@ def fixed_run(x0, U, p, linear, h, rtol, atol, max_iter, max_halvings):
     return n, X, seat, floor, newton, splits, max_sub
 
 
-@njit
+@njit(inline='always')
 def _rms_norm(v, scale):
     acc = 0.0
     for j in range(v.shape[0]):
@@ -702,7 +702,7 @@ def _predict_factor(h, h_old, en, err_old):
     return mult * en ** -0.25
 
 
-@njit
+@njit(inline='always')
 def _emit(ie, y, ib, p, linear, Y, U, S, acc, emit_last, x_out):
     """Deliver sample ``ie`` (state ``y``): state row, the three series, figure sums."""
     if Y.shape[0] > 0:
@@ -719,7 +719,7 @@ def _emit(ie, y, ib, p, linear, Y, U, S, acc, emit_last, x_out):
             _accumulate(acc, s, f, d)
 
 
-@njit
+@njit(inline='always')
 def _accumulate(acc, s, f, d):
     """Figure sums of one sample: Σs², Σf², Σd², max |s|, min d, max d."""
     acc[0] += s * s
@@ -757,6 +757,7 @@ def adaptive_into(x0, u, p, linear, t0, t_end, t_eval, ia, ib, rtol, atol, h0, m
     x, xn, f0, ze, err, sc, tmp = aw[0], aw[1], aw[2], aw[3], aw[4], aw[5], aw[6]
     Zg, Q = ws[19][0], ws[19][1]
     t = t0
+    keep_y, series, keep_s = Y.shape[0] > 0, U.shape[0] > 0, S.shape[1] > 0
     for j in range(n):
         x[j] = x0[j]
     ie = ia
@@ -832,7 +833,18 @@ def adaptive_into(x0, u, p, linear, t0, t_end, t_eval, ia, ib, rtol, atol, h0, m
             s = (t_eval[ie] - t) / h
             for j in range(n):
                 tmp[j] = x[j] + s * (Q[0, j] + s * (Q[1, j] + s * Q[2, j]))
-            _emit(ie, tmp, ib, p, linear, Y, U, S, acc, emit_last, x_out)
+            if keep_y:
+                for j in range(n):
+                    Y[ie, j] = tmp[j]
+            if ie == ib:
+                for j in range(n):
+                    x_out[j] = tmp[j]
+            if series:
+                sa, fa, da = seat_series(tmp, U[ie], p, linear)
+                if keep_s:
+                    S[0, ie], S[1, ie], S[2, ie] = sa, fa, da
+                if ie < ib or emit_last:
+                    _accumulate(acc, sa, fa, da)
             ie += 1
         fac = 10.0 if en == 0.0 else min(10.0, safety * _predict_factor(h, h_old, en, err_old))
         finite = True
