@@ -161,7 +161,11 @@ def _random_designs(n, seed=0, spread=1.0):
     {'weighting': lambda f: weighting_response('Wd', f), 'n_freq': 64},
 ])
 @pytest.mark.parametrize('shared_tracks', [False, True])
-def test_batch_equals_spectral_response_for_each_design(kw, shared_tracks):
+@pytest.mark.parametrize('coherence_table', [True, False])
+def test_batch_equals_spectral_response_for_each_design(kw, shared_tracks, coherence_table,
+                                                        monkeypatch):
+    if not coherence_table:  # the coherence computed per design inside the kernel
+        monkeypatch.setattr(spectral, '_GAMMA_TABLE', 0)
     P = _random_designs(24, seed=len(kw))
     sep = 2.0 * P[:, FIELD_INDEX['T']] + P[:, FIELD_INDEX['A']]
     assert len(np.unique(sep)) == len(P)  # mixed T and A
