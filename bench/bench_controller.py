@@ -91,6 +91,7 @@ def main(argv=None):
     meas = [tuple(m) for m in ms]
 
     class Empty:
+
         def call(self, m):
             return 0.0
 

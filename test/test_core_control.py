@@ -396,8 +396,8 @@ def test_wk_lqr_reconstructs_the_engines_lagged_force():
         s = e.advance(10)
         # the next call's force state is the lag after the period: compare one tick on
         _, nxt = c.law.step(c.state, measure(s.x, params), 0.01)
-        assert nxt[8] + (f - nxt[8]) * (1 - decay) == pytest.approx(s.actuator_force,
-                                                                     rel=1e-9, abs=1e-9)
+        expected = nxt[8] + (f - nxt[8]) * (1 - decay)
+        assert expected == pytest.approx(s.actuator_force, rel=1e-9, abs=1e-9)
 
 
 def test_wk_lqr_validates_by_name():

@@ -291,8 +291,8 @@ def _biquad_ss(b, a):
     _, a1, a2 = a
     w = math.sqrt(a2)  # states scaled by (ω0², ω0): comparable magnitudes across stages
     A = np.array([[0.0, w], [-w, -a1]])
-    return A, np.array([[0.0], [w]]), np.array([[(b2 - b0 * a2) / (w * w),
-                                                  (b1 - b0 * a1) / w]]), np.array([[b0]])
+    C = np.array([[(b2 - b0 * a2) / (w * w), (b1 - b0 * a1) / w]])
+    return A, np.array([[0.0], [w]]), C, np.array([[b0]])
 
 
 def _series(first, second):
