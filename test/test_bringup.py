@@ -115,9 +115,10 @@ def _stamp(msg):
 
 
 # ====================================================================== start and stop
-def test_duration_end_stops_every_node_and_the_recording_is_readable(tmp_path):
+@pytest.mark.parametrize('executor', ['events', 'single'])
+def test_duration_end_stops_every_node_and_the_recording_is_readable(tmp_path, executor):
     bag = tmp_path / 'run'
-    run = Run('--record', str(bag), ros_args=(
+    run = Run('--record', str(bag), '--executor', executor, ros_args=(
         '-p', 'truckseat_sim:duration:=1.0', '-p', 'truckseat_sim:real_time_factor:=1.0'))
     code = run.wait(timeout=90)
     out = run.output
