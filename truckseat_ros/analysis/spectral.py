@@ -15,13 +15,17 @@
 """
 Exact spectral response of the linear model (6)-(10) to a stationary ISO 8608 road.
 
-Conventions (``docs/scale.md``): one-sided PSDs; the road displacement PSD ``Gd(n) = gd0
+Conventions (``docs/spectral.md``): one-sided PSDs; the road displacement PSD ``Gd(n) = gd0
 (n/n0)^-2`` [m³] at spatial frequency ``n`` [cycle/m] becomes the temporal PSD ``Gz(f) =
 Gd(f/v) / v`` [m²/Hz] at ``f = v n``; the two tracks have equal PSDs and the real cross-PSD
 ``γ(n) Gz(f)`` (``γ`` the magnitude coherence of ``road_surface.lohe_zehelein`` at the track
 separation ``2T + A``, as ``iso_tracks`` builds them; 0 for 'independent'); the dual tyres of a
 side share its track. A harmonic road ``z_i = Z_i e^{iωt}`` enters as the input pair
 ``(Z_i, iω Z_i)`` (elevation and rate), so ``H(ω) = C (iωI - A)^-1 (B_z + iω B_ż) + D``.
+
+:func:`spectral_response` solves that per design (the reference); :func:`spectral_batch` gives
+the same figures for many designs at once (the model condensed to the seat mounting point)
+and the spectral moments that :func:`gaussian_estimates` turns into peak and VDV estimates.
 """
 
 from __future__ import annotations
@@ -97,6 +101,23 @@ def _wk(f):
     return weighting_response('Wk', f)
 
 
+def _road(road_class, gd0, speed, band, coherence, n_freq):
+    """Check the road arguments; return the coherence class, ``n``, ``f`` and ``Gz`` (F,)."""
+    if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
+        raise ValueError(f'speed = {speed!r} m/s rejected: allowed > 0 and finite')
+    if coherence not in COHERENCE_MODELS:
+        raise RoadInputError('coherence', coherence, 'one of ' + ', '.join(COHERENCE_MODELS))
+    if not (isinstance(n_freq, int) and n_freq >= 16):
+        raise ValueError(f'n_freq = {n_freq!r} rejected: allowed an integer >= 16')
+    if not (0.0 < band[0] < band[1] and math.isfinite(band[1])):
+        raise ValueError(f'band = {band!r} cycle/m rejected: allowed 0 < n1 < n2, finite')
+    g = float(gd0) if gd0 else class_gd0(road_class)
+    if not (math.isfinite(g) and g > 0):
+        raise RoadInputError('road_gd0', gd0, '> 0 m³ (or a road_class)')
+    n = np.geomspace(band[0], band[1], n_freq)
+    return road_class or nearest_class(g), n, speed * n, g * (n / N0) ** -2.0 / speed
+
+
 def spectral_response(params: Params | None = None, road_class: str = 'C', gd0: float = 0.0,
                       speed: float = 25.0, band=DEFAULT_BAND, coherence: str = 'lohe-zehelein',
                       n_freq: int = 500, weighting=None) -> dict:
@@ -131,22 +152,8 @@ def spectral_response(params: Params | None = None, road_class: str = 'C', gd0: 
         ``G_seat_acc``, ``G_floor_acc``, ``G_seat_travel`` and the responses ``H`` (dict).
 
     """
-    if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
-        raise ValueError(f'speed = {speed!r} m/s rejected: allowed > 0 and finite')
-    if coherence not in COHERENCE_MODELS:
-        raise RoadInputError('coherence', coherence, 'one of ' + ', '.join(COHERENCE_MODELS))
-    if not (isinstance(n_freq, int) and n_freq >= 16):
-        raise ValueError(f'n_freq = {n_freq!r} rejected: allowed an integer >= 16')
-    if not (0.0 < band[0] < band[1] and math.isfinite(band[1])):
-        raise ValueError(f'band = {band!r} cycle/m rejected: allowed 0 < n1 < n2, finite')
     params = params or Params()
-    g = float(gd0) if gd0 else class_gd0(road_class)
-    if not (math.isfinite(g) and g > 0):
-        raise RoadInputError('road_gd0', gd0, '> 0 m³ (or a road_class)')
-    cls = road_class or nearest_class(g)
-    n = np.geomspace(band[0], band[1], n_freq)
-    f = speed * n
-    Gz = g * (n / N0) ** -2.0 / speed
+    cls, n, f, Gz = _road(road_class, gd0, speed, band, coherence, n_freq)
     gamma = (lohe_zehelein(n, 2.0 * params.T + params.A, cls) if coherence == 'lohe-zehelein'
              else np.zeros_like(n))
     H = frequency_response(params, f)
@@ -393,26 +400,12 @@ def spectral_batch(designs, road_class: str = 'C', gd0: float = 0.0, speed: floa
         Each design equals :func:`spectral_response` with the same arguments (to rounding).
 
     """
-    if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
-        raise ValueError(f'speed = {speed!r} m/s rejected: allowed > 0 and finite')
-    if coherence not in COHERENCE_MODELS:
-        raise RoadInputError('coherence', coherence, 'one of ' + ', '.join(COHERENCE_MODELS))
-    if not (isinstance(n_freq, int) and n_freq >= 16):
-        raise ValueError(f'n_freq = {n_freq!r} rejected: allowed an integer >= 16')
-    if not (0.0 < band[0] < band[1] and math.isfinite(band[1])):
-        raise ValueError(f'band = {band!r} cycle/m rejected: allowed 0 < n1 < n2, finite')
+    cls, n, f, Gz = _road(road_class, gd0, speed, band, coherence, n_freq)
     if workers is not None and not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f'workers = {workers!r} rejected: allowed an integer >= 1')
     if not (isinstance(chunk, int) and chunk >= 1):
         raise ValueError(f'chunk = {chunk!r} rejected: allowed an integer >= 1')
     P = _packed_designs(designs)
-    g = float(gd0) if gd0 else class_gd0(road_class)
-    if not (math.isfinite(g) and g > 0):
-        raise RoadInputError('road_gd0', gd0, '> 0 m³ (or a road_class)')
-    cls = road_class or nearest_class(g)
-    n = np.geomspace(band[0], band[1], n_freq)
-    f = speed * n
-    Gz = g * (n / N0) ** -2.0 / speed
     logf = np.log(f)
     dl = np.diff(logf)
     quad = f * (np.concatenate(([0.0], dl)) + np.concatenate((dl, [0.0]))) / 2.0
