@@ -130,3 +130,13 @@ def test_the_study_loop_equals_the_core_closed_loop_runner():
     assert np.array_equal(mine['floor_acc'], ref.floor_acc)
     assert np.array_equal(mine['command'], ref.force_cmd[:-1])
     assert np.array_equal(mine['force'], ref.actuator_force[1:])
+
+
+def test_tune_law_improves_on_its_start_on_the_linear_model():
+    r = cs.tune_law('air', 'wk_lqr', duration_s=DURATION, maxiter=3)
+    first = r['evaluations'][0]
+    assert r['cost'] <= first['cost']
+    assert r['q_travel'] > 0 and r['floor_hz'] > 0
+    assert all(e['a_w_ratio'] < 1.0 for e in r['evaluations'])
+    with pytest.raises(ValueError, match="law = 'lqr' rejected"):
+        cs.tune_law('air', 'lqr', duration_s=DURATION)

@@ -235,6 +235,8 @@ def tune_law(seat: str, law: str = 'wk_lqr', road_class: str = 'C', speed_kmh: f
 
     from .comfort import weighted_rms
 
+    if law not in ('wk_lqr', 'skyhook'):
+        raise ValueError(f"law = {law!r} rejected: allowed 'wk_lqr' or 'skyhook'")
     params = seat_params(seat)
     road = make_road(road_class, seed=seed, params=params)
     k = int(round(SETTLE_S / TICK_S))
@@ -253,13 +255,11 @@ def tune_law(seat: str, law: str = 'wk_lqr', road_class: str = 'C', speed_kmh: f
         def build(x):
             return WkLQR.design(params, q_travel=10 ** x[0], r_force=1e-7,
                                 floor_hz=10 ** x[1], lag_s=lag_s, max_force=max_force)
-    elif law == 'skyhook':
+    else:
         x0, names = (3.3,), ('c_sky',)
 
         def build(x):
             return Skyhook(c_sky=10 ** x[0], washout_hz=0.1, max_force=max_force)
-    else:
-        raise ValueError(f"law = {law!r} rejected: allowed 'wk_lqr' or 'skyhook'")
     evals = []
 
     def cost(x):
