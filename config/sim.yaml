@@ -26,6 +26,10 @@ truckseat_sim:
     actuator_timeout: 0.1
     # first-order lag of the applied seat actuator force behind the saturated command (exact over each tick, alpha = 1 - exp(-dt/tau)); 0: ideal actuator [s]; allowed [0, 1] s
     actuator_time_constant: 0.0
+    # each publish period waits (wall clock, up to lockstep_timeout) for a seat/force_cmd stamped with the state just published, so a closed loop through ROS is deterministic at any real_time_factor; the first period waits for the controller to be matched on both topics; allowed true or false, read-only
+    lockstep: false
+    # wall time a lockstep period (and the start-up match) waits for its command before it warns and goes on with the last command [s]; allowed [0.001, 3600] s
+    lockstep_timeout: 1.0
     # SCHED_FIFO priority of the simulation thread while pacing in real time (needs CAP_SYS_NICE or an rtprio limit, otherwise the normal scheduler is kept, with a log message); 0 never asks for it; allowed [0, 99], read-only
     thread_priority: 10
     # lock the process memory (mlockall, current mappings) at start so that code pages are never evicted and faulted back in mid-period; needs CAP_IPC_LOCK or a large RLIMIT_MEMLOCK (otherwise skipped with a log message); costs the resident size, about 0.7 GB; allowed true or false, read-only

@@ -179,6 +179,13 @@ PARAMETERS: tuple[ParamSpec, ...] = (
     _node('actuator_time_constant', 0.0, 's', 'first-order lag of the applied seat actuator '
           'force behind the saturated command (exact over each tick, alpha = 1 - exp(-dt/tau)); '
           '0: ideal actuator', 0.0, 1.0),
+    _node('lockstep', False, '', 'each publish period waits (wall clock, up to '
+          'lockstep_timeout) for a seat/force_cmd stamped with the state just published, so '
+          'a closed loop through ROS is deterministic at any real_time_factor; the first '
+          'period waits for the controller to be matched on both topics', live=False),
+    _node('lockstep_timeout', 1.0, 's', 'wall time a lockstep period (and the start-up '
+          'match) waits for its command before it warns and goes on with the last command',
+          1e-3, 3600.0),
     _node('thread_priority', 10, '', 'SCHED_FIFO priority of the simulation thread '
           'while pacing in real time (needs CAP_SYS_NICE or an rtprio limit, otherwise '
           'the normal scheduler is kept, with a log message); 0 never asks for it', 0, 99,

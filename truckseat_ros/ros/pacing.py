@@ -46,6 +46,97 @@ MAX_SLEEP_NS = 20_000_000
 AFAP_SLICE = 0.002
 
 
+class Lockstep:
+    """
+    The lockstep gate: a period may start once the command for the last state has arrived.
+
+    The node calls :meth:`expect` with the stamp of every state it publishes (before
+    publishing it) and :meth:`arrived` from its ``seat/force_cmd`` callback (executor
+    thread); the simulation thread calls :meth:`wait` before each period. The wait sleeps on
+    a condition variable (the GIL is released, so the executor delivers the command); after
+    ``timeout`` seconds of wall time it goes on (the engine keeps the last command) and warns
+    once per episode of consecutive timed-out periods.
+
+    Parameters
+    ----------
+    timeout : float
+        Wall time a period waits for its command [s] (parameter ``lockstep_timeout``).
+    log : logger
+        An rclpy-style logger.
+
+    """
+
+    def __init__(self, timeout: float, log) -> None:
+        self.timeout = timeout
+        self._log = log
+        self._cond = threading.Condition()
+        self._expected: int | None = None
+        self._answered = True
+        self._cancel = False
+        self._episode = False
+        self.timeouts = 0  #: periods that went on without their command
+        self.waits = 0  #: periods that waited for their command
+        self.wait_ns = 0  #: wall time spent waiting [ns]
+
+    def expect(self, stamp_ns: int) -> None:
+        """Arm the gate for the state stamped ``stamp_ns`` (call before publishing it)."""
+        with self._cond:
+            self._expected = stamp_ns
+            self._answered = False
+
+    def arrived(self, stamp_ns: int) -> None:
+        """Note a command stamped ``stamp_ns`` (any thread)."""
+        with self._cond:
+            if self._expected is not None and stamp_ns >= self._expected:
+                self._answered = True
+                self._cond.notify_all()
+
+    def interrupt(self) -> None:
+        """Make a waiting :meth:`wait` return False now (pause, stop, shutdown)."""
+        with self._cond:
+            self._cancel = True
+            self._cond.notify_all()
+
+    def wait(self, cancelled: Callable[[], bool] = lambda: False) -> bool:
+        """
+        Block until the expected command arrived or the timeout passed; True: go on.
+
+        False if ``cancelled()`` became true or :meth:`interrupt` was called (the period must
+        not start; the gate stays armed).
+        """
+        with self._cond:
+            if self._answered:
+                return True
+            t0 = time.monotonic_ns()
+            deadline = t0 + int(self.timeout * 1e9)
+            self._cancel = False
+            try:
+                while not self._answered:
+                    now = time.monotonic_ns()
+                    if self._cancel or cancelled():
+                        return False
+                    if now >= deadline:
+                        self.timeouts += 1
+                        if not self._episode:
+                            self._episode = True
+                            self._log.warning(
+                                f'lockstep: no seat/force_cmd for the period stamped '
+                                f'{self._expected * 1e-9:.3f} s within lockstep_timeout = '
+                                f'{self.timeout:g} s; going on with the last command (warned '
+                                'once until commands arrive again)', throttle_duration_sec=1.0)
+                        self._answered = True
+                        return True
+                    self._cond.wait(min(deadline - now, 100_000_000) * 1e-9)
+                if self._episode:
+                    self._episode = False
+                    self._log.info(f'lockstep: commands arrive again (period stamped '
+                                   f'{self._expected * 1e-9:.3f} s)')
+                return True
+            finally:
+                self.waits += 1
+                self.wait_ns += time.monotonic_ns() - t0
+
+
 class Window:
     """Wall-clock figures since the last diagnostics report (lateness [s], overruns, CPU)."""
 
@@ -81,7 +172,10 @@ class Pacer:
     idle_limit : CpuIdleLimit or None
         Held while pacing in real time, released otherwise.
     lock : threading.RLock
-        Held around every burst (services that step or reset take it too).
+        Held around every burst (services that step or reset take it too); with a
+        ``gate``, around every period instead.
+    gate : Lockstep or None
+        Lockstep: every period first waits on it (outside the lock).
 
     The node controls the loop through :attr:`rtf`, :attr:`paused`, :attr:`done` and
     :meth:`wake` (after changing one of them) and ends it with :meth:`stop`.
@@ -90,8 +184,8 @@ class Pacer:
 
     def __init__(self, period_ns: int, period: Callable[[], bool], after: Callable[[], None],
                  log, priority: int = 0, idle_limit=None, lock=None,
-                 rtf: float = 1.0, paused: bool = False, priority_explicit: bool = False
-                 ) -> None:
+                 rtf: float = 1.0, paused: bool = False, priority_explicit: bool = False,
+                 gate: Lockstep | None = None) -> None:
         self.period_ns = period_ns
         self._period = period
         self._after = after
@@ -113,6 +207,7 @@ class Pacer:
         self._fifo_failed = False
         self._idle_failed = False
         self._spin_ns = SPIN_NS
+        self.gate = gate
 
     @property
     def stopped(self) -> bool:
@@ -122,11 +217,16 @@ class Pacer:
     def wake(self) -> None:
         """Re-read the controls now (after a pause, resume or real_time_factor change)."""
         self._wake.set()
+        if self.gate is not None:
+            self.gate.interrupt()
 
     def stop(self) -> None:
         """End the loop at the next check (idempotent)."""
         self._stop.set()
-        self._wake.set()
+        self.wake()
+
+    def _halted(self) -> bool:
+        return self.paused or self.done or self.stopped
 
     # ------------------------------------------------------------------ thread policies
     def _realtime_policy(self, on: bool) -> None:
@@ -166,7 +266,22 @@ class Pacer:
                            'in real time')
 
     # ------------------------------------------------------------------ the loop
+    def _gated(self, n: int, more: Callable[[], bool]) -> None:
+        """Lockstep: up to ``n`` periods while ``more()``, each after its gate opened."""
+        gate = self.gate
+        for _ in range(n):
+            if not more() or not gate.wait(self._halted):
+                break
+            with self.lock:
+                if self._halted() or not self._period():
+                    break
+        with self.lock:
+            self._after()
+
     def _burst(self, n: int) -> None:
+        if self.gate is not None:
+            self._gated(n, lambda: True)
+            return
         with self.lock:
             for _ in range(n):
                 if self.done or self.stopped or not self._period():
@@ -175,6 +290,10 @@ class Pacer:
 
     def _flat_out(self) -> None:
         end = time.monotonic_ns() + int(AFAP_SLICE * 1e9)
+        if self.gate is not None:
+            # the gate's wait releases the GIL: no extra yield needed
+            self._gated(1 << 30, lambda: self.rtf <= 0 and time.monotonic_ns() < end)
+            return
         with self.lock:
             while (not self.done and not self.paused and self.rtf <= 0 and not self.stopped
                    and time.monotonic_ns() < end):

@@ -20,7 +20,11 @@ The ``truckseat_seat_controller`` node: an active-seat control law on ROS topics
 stamped with the stamp of the state it answers) per ``joint_states`` message received; the
 force is :class:`truckseat_ros.core.control.Controller`'s for the measurement
 :func:`truckseat_ros.core.control.measure` builds from that message. Parameters, the time
-step and ``/diagnostics``: ``docs/control.md`` ("The seat_controller node").
+step and ``/diagnostics``: ``docs/control.md`` ("The seat_controller node"). A state whose
+stamp is not after the previous one (the simulator's ``reset`` republishes the initial state
+at the current stamp; a restarted simulator starts again at 0) resets the filter state, so a
+run after a reset replays exactly (``docs/lockstep.md``). The node creates no context of its
+own: several nodes can share one process and one executor (``truckseat-bringup``).
 """
 
 from __future__ import annotations
@@ -210,8 +214,10 @@ class SeatControllerNode(Node):
     def _dt_ns(self, stamp: int) -> int:
         """Period the command is held over: the stamp step, or the nominal period."""
         last = self.last_stamp_ns
-        if last is not None and stamp < last and self.controller is not None:
-            self.controller.reset()  # time went back: a restarted simulator
+        if last is not None and stamp <= last and self.controller is not None:
+            # time repeated (the simulator's reset republishes the initial state at the
+            # current stamp) or went back (a restarted simulator): start the filter afresh
+            self.controller.reset()
         if last is None or not 0 < stamp - last <= MAX_DT_NS:
             return self.nominal_dt_ns
         return stamp - last

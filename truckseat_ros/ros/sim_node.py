@@ -55,7 +55,7 @@ from . import diagnostics
 from .comfort_live import NodeComfort
 from .common import declare_table
 from .messages import IDEAL_VARIANCE, MessageSet
-from .pacing import Pacer
+from .pacing import Lockstep, Pacer
 from .rt_tuning import CpuIdleLimit, keep_threads_off, lock_memory, pin_current_thread
 from .. import __version__
 from ..core.engine import SimEngine
@@ -141,12 +141,19 @@ class SimNode(Node):
                     'not applied')
             else:
                 idle_limit = CpuIdleLimit(cpu)
+        #: the lockstep gate (None: lockstep off); see docs/lockstep.md
+        self.lockstep = Lockstep(g('lockstep_timeout'), self.get_logger()) if g('lockstep') \
+            else None
+        self._reset_requested = False
         self.pacer = Pacer(self.pub_period_ns, self._period, self._maybe_diagnostics,
                            self.get_logger(), g('thread_priority'), idle_limit,
                            rtf=g('real_time_factor'), paused=g('start_paused'),
-                           priority_explicit='thread_priority' in self._parameter_overrides)
+                           priority_explicit='thread_priority' in self._parameter_overrides,
+                           gate=self.lockstep)
         self.last_sample = self.engine.sample()
-        self._publish(self.last_sample)
+        if self.lockstep is None:
+            self._publish(self.last_sample)
+        # else: the simulation thread publishes it once the controller is matched
         self._next_diag_ns = time.monotonic_ns() + _DIAG_PERIOD_NS
         self._cpu0 = time.process_time()
         self._wall0 = time.monotonic_ns()
@@ -221,6 +228,8 @@ class SimNode(Node):
         if 'real_time_factor' in accepted:
             self.pacer.rtf = accepted['real_time_factor']
             self.pacer.wake()
+        if 'lockstep_timeout' in accepted and self.lockstep is not None:
+            self.lockstep.timeout = accepted['lockstep_timeout']
         self._accel_std = self._get('imu_accel_stddev')
         self._gyro_std = self._get('imu_gyro_stddev')
         if 'comfort_exposure_hours' in accepted:
@@ -393,16 +402,17 @@ class SimNode(Node):
                          f'N (saturated at +-{self.engine.actuator_max_force:g} N)')
             return
         self._accept(self.sub_force, msg, 'seat/force_cmd', self.engine.queue_force, f)
+        if self.lockstep is not None:  # after queueing: the period may start now
+            self.lockstep.arrived(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
 
     # ------------------------------------------------------------------ services
     def _srv_reset(self, request, response):
-        self.engine.queue_reset()
         self._profile = (np.zeros(4), np.zeros(4))
         with self.pacer.lock:
             if self.pacer.paused:
-                self.last_sample = self.engine.sample()
-                self._after_reset()
-                self._publish(self.last_sample)
+                self._publish_reset()
+            else:  # the simulation thread resets at the next period boundary
+                self._reset_requested = True
         response.success = True
         response.message = (f'reset to the initial state at t = {self.engine.t:.3f} s '
                             '(simulation time keeps running)')
@@ -435,8 +445,25 @@ class SimNode(Node):
             self._resets = self.engine.stats.resets
             self.comfort.reset()
 
+    def _publish_reset(self) -> None:
+        """
+        Reset now and publish the initial state at the current stamp (a repeated stamp).
+
+        The repeated ``joint_states`` stamp tells the seat controller to forget its filter
+        state; in lockstep the next period waits for the command answering this state, so a
+        run after a reset replays the run from the start exactly.
+        """
+        self.engine.queue_reset()
+        self.last_sample = self.engine.sample()
+        self._after_reset()
+        self._publish(self.last_sample)
+
     def _period(self) -> bool:
         """Integrate one publish period and publish it; False if a tick failed."""
+        if self._reset_requested:  # a reset takes this period's slot: no ticks
+            self._reset_requested = False
+            self._publish_reset()
+            return True
         try:
             sample = self.engine.advance(self.ticks_per_pub)
         except StepError as e:
@@ -451,6 +478,8 @@ class SimNode(Node):
         return True
 
     def _publish(self, sample) -> None:
+        if self.lockstep is not None:
+            self.lockstep.expect(sample.stamp_ns)  # armed before a command can answer it
         m = self.msgs
         an = (self._rng.normal(0.0, self._accel_std, 3) if self._accel_std > 0
               else (0.0, 0.0, 0.0))
@@ -509,11 +538,52 @@ class SimNode(Node):
                 self.get_logger().warning(why + '; the simulation thread is not pinned')
                 self.pacer.idle_limit = None  # keeping a CPU awake makes sense only when pinned
         try:
+            if self.lockstep is not None:
+                self._wait_for_controller()
+                with self.pacer.lock:
+                    self._publish(self.last_sample)
             self.pacer.run()
         except Exception as e:  # noqa: BLE001 - never die silently
             self.get_logger().fatal(f'simulation thread stopped: {e!r}')
             self.pacer.done = True
             self.done_guard.trigger()
+
+    def controller_matched(self) -> bool:
+        """
+        Tell whether a controller is matched on both topics (the lockstep start-up test).
+
+        A publisher on ``seat/force_cmd`` is matched, every subscription to ``joint_states``
+        known in the graph is matched by the state publisher, and every node publishing
+        ``seat/force_cmd`` is among the nodes subscribing to ``joint_states``.
+        """
+        if self.sub_force.get_publisher_count() < 1:
+            return False
+        topic = self.pub_joint.topic_name
+        matched = self.pub_joint.get_subscription_count()
+        if matched < 1 or matched < self.count_subscribers(topic):
+            return False
+        subs = {(i.node_namespace, i.node_name)
+                for i in self.get_subscriptions_info_by_topic(topic)}
+        return all((i.node_namespace, i.node_name) in subs
+                   for i in self.get_publishers_info_by_topic(self.sub_force.topic_name))
+
+    def _wait_for_controller(self) -> bool:
+        """Lockstep start-up: wait up to lockstep_timeout (wall) for :meth:`controller_matched`."""
+        t0 = time.monotonic()
+        while not self.pacer.stopped:
+            if self.controller_matched():
+                self.get_logger().info(f'lockstep: controller matched after '
+                                       f'{time.monotonic() - t0:.3f} s')
+                return True
+            if time.monotonic() - t0 >= self.lockstep.timeout:
+                self.lockstep.timeouts += 1
+                self.get_logger().warning(
+                    f'lockstep: no controller matched on seat/force_cmd and joint_states '
+                    f'within lockstep_timeout = {self.lockstep.timeout:g} s; publishing the '
+                    'initial state anyway')
+                return False
+            time.sleep(0.01)
+        return False
 
     def start(self) -> None:
         """Start the simulation thread (done by the constructor unless ``autostart=False``)."""
