@@ -431,7 +431,7 @@ def spectral_batch(designs, road_class: str = 'C', gd0: float = 0.0, speed: floa
         with ThreadPoolExecutor(workers) as pool:
             list(pool.map(lambda s: run(lin[s[0]:s[1]], *args, gi[s[0]:s[1]], sums[s[0]:s[1]]),
                           spans))
-    m = dict(zip(('aw2', 'fl2', 'sa2', 'tr2', 'aw_m2', 'tr_m2'), sums.T))
+    m = dict(zip(('aw2', 'fl2', 'sa2', 'tr2', 'aw_m2', 'tr_m2'), sums.T.copy()))
     return {'a_w': np.sqrt(m['aw2']), 'floor_a_w': np.sqrt(m['fl2']),
             'seat_acc_rms': np.sqrt(m['sa2']), 'travel_rms': np.sqrt(m['tr2']),
             'a_w_m0': m['aw2'], 'a_w_m2': m['aw_m2'], 'travel_m0': m['tr2'],
