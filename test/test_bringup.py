@@ -185,6 +185,9 @@ def test_bad_options_exit_2_with_the_allowed_values():
     run = Run('--law', 'bogus')
     assert run.wait() == 2
     assert "invalid choice: 'bogus'" in run.output and 'sliding_mode' in run.output
+    run = Run('--speed', '250')
+    assert run.wait() == 2
+    assert '--speed' in run.output and 'vehicle_speed' in run.output and '250' in run.output
 
 
 def test_lockstep_passes_through_to_the_simulator(tmp_path):

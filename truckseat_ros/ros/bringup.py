@@ -110,7 +110,15 @@ def parse_options(argv: Sequence[str]) -> argparse.Namespace:
                         'node with --road)')
     p.add_argument('--speed', type=float, metavar='M_PER_S',
                    help='vehicle speed [m/s] (simulator, and road node with --road)')
-    return p.parse_args(list(argv))
+    opts = p.parse_args(list(argv))
+    if opts.speed is not None:
+        from ..core.params import ParameterError, validate
+
+        try:
+            validate('vehicle_speed', opts.speed)
+        except ParameterError as e:
+            p.error(f'--speed: {e}')
+    return opts
 
 
 def plan(opts: argparse.Namespace) -> dict[str, list[Parameter]]:
