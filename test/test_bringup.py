@@ -492,6 +492,7 @@ def test_the_launch_description_starts_the_nodes_asked_for(args, expected):
     module = _launch_module()
     import launch  # noqa: I001 - ROS's launch, not the launch/ folder ruff sees
     from launch.actions import DeclareLaunchArgument, OpaqueFunction
+    from launch.utilities import perform_substitutions
     from launch_ros.actions import Node
 
     desc = module.generate_launch_description()
@@ -502,7 +503,7 @@ def test_the_launch_description_starts_the_nodes_asked_for(args, expected):
     for e in desc.entities:
         if isinstance(e, DeclareLaunchArgument):
             context.launch_configurations[e.name] = args.get(
-                e.name, launch.utilities.perform_substitutions(context, e.default_value))
+                e.name, perform_substitutions(context, e.default_value))
     (opaque,) = [e for e in desc.entities if isinstance(e, OpaqueFunction)]
     nodes = opaque.execute(context)
     assert all(isinstance(n, Node) for n in nodes)
