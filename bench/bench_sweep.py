@@ -16,7 +16,8 @@
 Design sweep: in-process against a local Dask cluster of two workers, and cost scaling.
 
 ``python bench/bench_sweep.py [--designs 400] [--duration 10] [--road-designs 16]
-[--road-duration 60] [--seeds 3] [--full] [--no-scaling]``
+[--road-duration 60] [--seeds 3] [--spectral-designs 20000] [--full] [--no-scaling]``
+(0 designs skips a part)
 
 1. The same sweep (Latin hypercube over k_h, C_h; impact scenario, then the road scenario)
    in-process (simulate_batch on both cores) and on a ``LocalCluster`` of 2 worker processes
@@ -72,6 +73,26 @@ def side_by_side(title, scenario, designs, batch_size=None):
     return here, there
 
 
+def split(scenario, designs=200):
+    """One batch on one thread: integration against scoring (the comfort code)."""
+    import numpy as np
+
+    X = sw.sample_designs(SPACE, 'lhs', designs)
+    packed = np.tile(sw.Params().as_array(), (designs, 1))
+    for j, p in enumerate(SPACE):
+        packed[:, sw.FIELD_INDEX[p.name]] = X[:, j]
+    seed = 0 if scenario.kind == 'road' else None
+    t0 = time.perf_counter()
+    res = sw._simulate(packed, scenario, 1, seed)
+    t1 = time.perf_counter()
+    sw._time_scores(res.t, res.seat_acc, res.floor_acc, res.seat_travel, res.ok, scenario,
+                    packed[:, sw.FIELD_INDEX['m_h']])
+    t2 = time.perf_counter()
+    print(f'\none batch of {designs} ({scenario.kind}, {scenario.duration:g} s, one seed, one '
+          f'thread): simulate_batch {(t1 - t0) / designs * 1e3:.2f} ms/design, scores '
+          f'{(t2 - t1) / designs * 1e3:.2f} ms/design ({load()})')
+
+
 def scaling(base, designs, durations, counts):
     import dataclasses
 
@@ -114,8 +135,11 @@ def main():
     impact = sw.Scenario('impact', duration=a.duration)
     side_by_side('Impact', impact, a.designs)
     road = sw.Scenario('road', duration=a.road_duration, settle=10.0, seeds=a.seeds)
-    side_by_side('Road, class C at 25 m/s', road, a.road_designs)
-    spectral(a.spectral_designs)
+    if a.road_designs:
+        side_by_side('Road, class C at 25 m/s', road, a.road_designs)
+    if a.spectral_designs:
+        spectral(a.spectral_designs)
+    split(impact)
     if not a.no_scaling:
         n = max(a.designs // 4, 16)
         scaling(impact, n, (2.0, 5.0, 10.0), (n // 2, n, 2 * n))

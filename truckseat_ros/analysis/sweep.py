@@ -55,7 +55,7 @@ __all__ = [
     'DEFAULT_TRAVEL', 'SCALES', 'SCENARIOS', 'SPECTRAL_SCORES', 'SweepParam', 'SweepResult',
     'Scenario', 'TIME_SCORES', 'batch_key', 'evaluate_batch', 'grid_designs', 'lhs_designs',
     'pareto_front', 'parse_param', 'run_sweep', 'sample_designs', 'sweep_figures',
-    'render_summary', 'travel_score', 'warm_up', 'write_outputs',
+    'render_summary', 'seat_force_peak', 'travel_score', 'warm_up', 'write_outputs',
 ]
 
 SCENARIOS = ('impact', 'road')
@@ -107,7 +107,7 @@ MIN_TASKS = 8
 #: ... and holds at most this many samples per series (about 40 MB of float64 each).
 MAX_BATCH_SAMPLES = 5_000_000
 #: Estimated cost per design and second of horizon [s] (2-core machine, one thread).
-COST_PER_S = {'radau': 2e-4, 'fixed': 8e-3}
+COST_PER_S = {'radau': 1e-3, 'fixed': 8e-3}
 #: Estimated cost of one spectral design [s] (independent of the duration).
 SPECTRAL_COST_S = 5e-5
 SCHEMA = 'truckseat_ros.analysis.sweep/1'
@@ -334,8 +334,18 @@ def _nan_scores(keys, n) -> dict:
     return {k: np.full(n, np.nan) for k in keys}
 
 
-def _time_scores(t, seat, floor, travel, force, ok, sc: Scenario) -> dict:
-    """Scores (B,) of the series (B, T) of one record each, by the comfort functions."""
+def _peak(a: np.ndarray) -> np.ndarray:
+    """Row-wise max abs(a), without an abs() copy of the array."""
+    return np.maximum(a.max(axis=1), -a.min(axis=1))
+
+
+def _time_scores(t, seat, floor, travel, ok, sc: Scenario, m_h, force=None) -> dict:
+    """
+    Scores (B,) of the series (B, T) of one record each, by the comfort functions.
+
+    ``force``: the seat force series if the batch has one; otherwise its peak is
+    :func:`seat_force_peak` of the seat acceleration (``m_h`` (B,) the seat masses).
+    """
     from scipy.signal import sosfilt
 
     from . import comfort
@@ -344,12 +354,12 @@ def _time_scores(t, seat, floor, travel, force, ok, sc: Scenario) -> dict:
     k0 = int(np.searchsorted(t, sc.settle - 0.5 * sc.dt))  # the scored record: t >= settle
     n = len(ok)
     out = _nan_scores([k for k, _u, _d in TIME_SCORES], n)
-    good = np.asarray(ok, bool) & np.isfinite(seat).all(axis=1) & np.isfinite(floor).all(
-        axis=1)
+    with np.errstate(invalid='ignore', over='ignore'):  # a non-finite sample: a non-finite sum
+        good = np.asarray(ok, bool) & np.isfinite(seat.sum(axis=1) + floor.sum(axis=1))
     if not good.any():
         return out
     rows = slice(None) if good.all() else good  # views unless some design failed
-    s, f, d, fh = (a[rows, k0:] for a in (seat, floor, travel, force))
+    s, f, d = (a[rows, k0:] for a in (seat, floor, travel))
     sos = comfort.weighting_sos('Wk', fs)  # the comfort module's filter, over every design
     sw, fw = sosfilt(sos, s, axis=1), sosfilt(sos, f, axis=1)
     per = {k: [] for k in ('seat_acc_a_w_m_s2', 'seat_acc_vdv_m_s1_75', 'seat_acc_mtvv_m_s2',
@@ -366,30 +376,31 @@ def _time_scores(t, seat, floor, travel, force, ok, sc: Scenario) -> dict:
     vals['seat_acc_a8_m_s2'] = np.array([comfort.daily_exposure(a, EXPOSURE_S) for a in a_w])
     with np.errstate(divide='ignore', invalid='ignore'):
         vals['seat_value'] = np.where(floor_aw > 0, a_w / floor_aw, np.nan)  # seat_value 'rms'
-    vals['seat_acc_rms_m_s2'] = np.sqrt(np.mean(s * s, axis=1))
-    vals['seat_acc_peak_m_s2'] = np.max(np.abs(s), axis=1)
-    vals['seat_travel_peak_m'] = np.max(np.abs(d), axis=1)
-    vals['seat_travel_rms_m'] = np.sqrt(np.mean(d * d, axis=1))
-    vals['seat_force_peak_n'] = np.max(np.abs(fh), axis=1)
+    m = s.shape[1]
+    vals['seat_acc_rms_m_s2'] = np.sqrt(np.einsum('ij,ij->i', s, s) / m)
+    vals['seat_acc_peak_m_s2'] = _peak(s)
+    vals['seat_travel_peak_m'] = _peak(d)
+    vals['seat_travel_rms_m'] = np.sqrt(np.einsum('ij,ij->i', d, d) / m)
+    vals['seat_force_peak_n'] = (_peak(force[rows, k0:]) if force is not None
+                                 else seat_force_peak(vals['seat_acc_peak_m_s2'],
+                                                      np.asarray(m_h)[rows]))
     if sc.kind == 'impact':
-        vals['seat_travel_excursion_m'] = np.max(np.abs(d - travel[rows, :1]), axis=1)
+        d0 = travel[rows, 0]
+        vals['seat_travel_excursion_m'] = np.maximum(d.max(axis=1) - d0, d0 - d.min(axis=1))
     for k, v in vals.items():
         out[k][good] = v
     return out
 
 
-def _seat_force(res, packed: np.ndarray) -> np.ndarray:
+def seat_force_peak(seat_acc_peak, m_h) -> np.ndarray:
     """
-    Seat spring + damper force F_h (B, T) [N]: the batch's own series if it has one.
+    Peak seat spring + damper force [N] from the peak seat acceleration.
 
-    Otherwise from the seat's equation of motion (3): the seat mass carries only the seat
-    spring and damper (no actuator force in a sweep, gravity out by assumption A2), so
-    ``|F_h| = m_h |x_h''|`` exactly (a test holds it to ``derived_series``).
+    The seat's equation of motion (3): the seat mass carries only the seat spring and damper
+    (no actuator force in a sweep, gravity out by assumption A2), so ``F_h = -m_h x_h''`` and
+    ``max abs(F_h) = m_h max abs(x_h'')`` exactly (a test holds it to ``derived_series``).
     """
-    force = getattr(res, 'seat_force', None)
-    if force is not None:
-        return force
-    return packed[:, FIELD_INDEX['m_h'], None] * res.seat_acc
+    return np.asarray(m_h, float) * np.asarray(seat_acc_peak, float)
 
 
 def _simulate(packed: np.ndarray, sc: Scenario, threads, seed: int | None):
@@ -474,7 +485,8 @@ def evaluate_batch(index: Sequence[int], rows: np.ndarray, names: Sequence[str],
         for seed in seeds:
             res = _simulate(packed, scenario, threads, seed)
             acc.append(_time_scores(res.t, res.seat_acc, res.floor_acc, res.seat_travel,
-                                    _seat_force(res, packed), res.ok, scenario))
+                                    res.ok, scenario, packed[:, FIELD_INDEX['m_h']],
+                                    getattr(res, 'seat_force', None)))
             ok &= np.asarray(res.ok, bool)
         sc = {k: np.mean([a[k] for a in acc], axis=0) for k in keys}  # mean over seeds
         ok &= np.isfinite(sc['seat_acc_a_w_m_s2'])
