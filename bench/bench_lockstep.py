@@ -108,7 +108,7 @@ def _stamp(line: str) -> float:
     return float(re.search(r'\[(\d+\.\d+)\]', line).group(1))
 
 
-def two_processes(duration: float) -> tuple[float, int]:
+def two_processes(duration: float) -> tuple[float, int, float]:
     """Wall time [s] of the lockstep loop, sim and controller in two processes, and timeouts."""
     exe = os.path.dirname(sys.executable)
     sim_cmd = [shutil.which('truckseat-sim', path=exe) or 'truckseat-sim', '--ros-args',
@@ -129,10 +129,12 @@ def two_processes(duration: float) -> tuple[float, int]:
     start = next(_stamp(x) for x in lines if 'controller matched' in x)
     end = next(_stamp(x) for x in lines if 'duration reached' in x)
     timeouts = sum('lockstep: no seat/force_cmd' in x for x in lines)
-    return end - start, timeouts
+    wait = next(float(re.search(r'waited ([0-9.]+) ms', x).group(1)) for x in lines
+                if 'periods waited' in x)
+    return end - start, timeouts, wait * 1e-3
 
 
-def one_process(duration: float) -> tuple[float, int]:
+def one_process(duration: float) -> tuple[float, int, float]:
     """Wall time [s] of the lockstep loop, both nodes in this process and one executor."""
     from rclpy.parameter import Parameter
     from truckseat_ros.ros.seat_controller_node import SeatControllerNode
@@ -154,7 +156,8 @@ def one_process(duration: float) -> tuple[float, int]:
         while not sim.done and time.monotonic() - t0 < 600:
             ex.spin_once(timeout_sec=0.1)
         wall = time.monotonic() - t0
-        return wall, sim.lockstep.timeouts
+        ls = sim.lockstep
+        return wall, ls.timeouts, ls.wait_ns * 1e-9 / max(1, ls.waits)
     finally:
         sim.close()
         ex.shutdown(timeout_sec=1)
@@ -179,18 +182,19 @@ def main() -> None:
         print(f'bare rclpy round trip, two processes: {rt * 1e3:.3f} ms '
               f'({rt / 0.01 * 100:.1f} % of the 10 ms period)', flush=True)
         for _ in range(args.repeats):
-            wall, to = one_process(args.duration)
+            wall, to, wait = one_process(args.duration)
             print(f'one process (one SingleThreadedExecutor), {args.duration:g} s loop: '
                   f'{wall:.3f} s wall, {args.duration / wall:.1f}x real time, '
-                  f'{wall / args.duration * 10:.3f} ms a period, {to} timeouts', flush=True)
+                  f'{wall / args.duration * 10:.3f} ms a period (of which {wait * 1e3:.3f} ms '
+                  f'waiting for the command), {to} timeouts', flush=True)
     finally:
         rclpy.shutdown()
     for _ in range(args.repeats):
-        wall, to = two_processes(args.duration)
+        wall, to, wait = two_processes(args.duration)
         print(f'two processes (truckseat-sim + truckseat-seat-controller), {args.duration:g} s '
               f'loop: {wall:.3f} s wall, {args.duration / wall:.1f}x real time, '
-              f'{wall / args.duration * 10:.3f} ms a period, {to} timeout warnings',
-              flush=True)
+              f'{wall / args.duration * 10:.3f} ms a period (of which {wait * 1e3:.3f} ms '
+              f'waiting for the command), {to} timeout warnings', flush=True)
     print(f'load average after: {os.getloadavg()}')
 
 

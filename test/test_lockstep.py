@@ -240,3 +240,12 @@ def test_reset_replays_the_run_exactly():
     c_before = [f for _, f in cmds[:n]]
     j = next(j for j in range(1, len(cmds)) if cmds[j][0] == cmds[j - 1][0])
     assert [f for _, f in cmds[j:j + n]] == c_before
+
+
+def test_paced_in_real_time_the_loop_gives_the_same_numbers():
+    (states, cmds), timeouts = _run(1.0, real_time_factor=2.0)
+    assert timeouts == 0
+    ref = _reference(1.0)
+    assert [k for k, _ in states] == [k for k, _ in cmds] == ref.stamp_ns.tolist()
+    np.testing.assert_allclose(np.array([x for _, x in states]), ref.x, rtol=0, atol=1e-9)
+    np.testing.assert_allclose([f for _, f in cmds], ref.force_cmd, rtol=0, atol=1e-9)

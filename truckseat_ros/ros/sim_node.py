@@ -620,6 +620,11 @@ class SimNode(Node):
             f'{ts["p99"] * 1e3:.3f} ms, max {ts["max"] * 1e3:.3f} ms, overruns '
             f'{ts["overruns"]}, slips {ts["slips"]}, cpu {ts["cpu_s"]:.2f} s over '
             f'{ts["wall_s"]:.2f} s' + pinned)
+        ls = self.lockstep
+        if ls is not None:
+            self.get_logger().info(
+                f'lockstep: {ls.waits} periods waited {ls.wait_ns * 1e-6 / max(1, ls.waits):.3f} '
+                f'ms each on average for their command; {ls.timeouts} timeouts')
         if self.recorder is not None and self.context.ok():
             try:
                 self._publish_diagnostics()  # a final report, also into the recording
