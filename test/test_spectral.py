@@ -161,18 +161,15 @@ def _random_designs(n, seed=0, spread=1.0):
     {'weighting': lambda f: weighting_response('Wd', f), 'n_freq': 64},
 ])
 @pytest.mark.parametrize('shared_tracks', [False, True])
-@pytest.mark.parametrize('coherence_table', [True, False])
-def test_batch_equals_spectral_response_for_each_design(kw, shared_tracks, coherence_table,
-                                                        monkeypatch):
-    if not coherence_table:  # the coherence computed per design inside the kernel
-        monkeypatch.setattr(spectral, '_GAMMA_TABLE', 0)
+@pytest.mark.parametrize('chunk', [5, 2048])
+def test_batch_equals_spectral_response_for_each_design(kw, shared_tracks, chunk):
     P = _random_designs(24, seed=len(kw))
     sep = 2.0 * P[:, FIELD_INDEX['T']] + P[:, FIELD_INDEX['A']]
     assert len(np.unique(sep)) == len(P)  # mixed T and A
     if shared_tracks:  # three track layouts: the coherence table path
         for k in ('T', 'A'):
             P[:, FIELD_INDEX[k]] = P[np.arange(24) % 3, FIELD_INDEX[k]]
-    b = spectral_batch(P, chunk=5, **kw)  # several thread tasks
+    b = spectral_batch(P, chunk=chunk, **kw)  # several thread tasks or one
     for i, row in enumerate(P):
         r = spectral_response(Params(**dict(zip(spectral.FIELD_NAMES, row))), **kw)
         for key in SCALAR_KEYS:
@@ -202,24 +199,15 @@ def test_one_design_params_or_array_workers_and_numpy_path_agree():
     two = spectral_batch(P, workers=2, chunk=7)
     for key in spectral.BATCH_KEYS:
         np.testing.assert_array_equal(one[key], two[key])  # each design summed alike
-    # The pure-numpy path (no numba) on the same inputs.
+    # The pure-numpy path (no numba) on the same inputs; coherence rows shared by designs.
     n = np.geomspace(0.011, 2.83, 100)
     args = (2.0 * math.pi * 25.0 * n, np.linspace(1e-9, 2e-9, 100), np.full(100, 0.7),
-            n * 2.0, 1.3)
+            np.random.default_rng(0).random((7, 100)), np.arange(40, dtype=np.int64) % 7)
     lin = np.ascontiguousarray(P[:, spectral._COLUMNS])
-    none, gi = np.zeros((0, 100)), np.zeros(40, dtype=np.int64)
     jit, ref = np.zeros((40, 6)), np.zeros((40, 6))
-    spectral._batch_kernel(lin, *args, none, gi, jit)
-    spectral._batch_numpy(lin, *args, none, gi, ref, chunk=16)
+    spectral._batch_kernel(lin, *args, jit)
+    spectral._batch_numpy(lin, *args, ref, chunk=16)
     np.testing.assert_allclose(jit, ref, rtol=1e-12)
-    # A coherence table (shared separations) gives the same as computing it per design.
-    b = 2.0 * lin[:, 13] + lin[:, 14]
-    table = (1.0 + (args[3][None, :] * b[:, None]) ** 2) ** -args[4]
-    gi = np.arange(40, dtype=np.int64)
-    for run in (spectral._batch_kernel, spectral._batch_numpy):
-        out = np.zeros((40, 6))
-        run(lin, *args, table, gi, out)
-        np.testing.assert_allclose(out, jit, rtol=1e-12)
 
 
 def test_seat_on_a_rigid_massless_truck_is_the_base_excited_oscillator():

@@ -51,7 +51,6 @@ from truckseat_ros.core.road_surface import (
     class_gd0,
     COHERENCE_MODELS,
     DEFAULT_BAND,
-    LOHE_ZEHELEIN,
     lohe_zehelein,
     N0,
     nearest_class,
@@ -207,7 +206,6 @@ BATCH_N_FREQ = 500
 _LINEAR_FIELDS = ('k_t', 'C_t', 'k_s', 'C_s', 'k_h', 'C_h', 'm_u', 'm_s', 'm_h', 'J_u', 'J_s',
                   'S', 'a1', 'T', 'A')
 _COLUMNS = np.array([FIELD_INDEX[n] for n in _LINEAR_FIELDS])
-_GAMMA_TABLE = 1 << 20  # largest coherence table (separations x frequencies) kept
 
 
 # Compiled with LLVM fast-math but without its no-NaN/no-Inf assumptions (an undamped design
@@ -271,30 +269,22 @@ def _point(w, kt, ct, ks, cs, kh, ch, mu, ms, mh, ju, js, s, a1, t, a):
 
 
 @njit(**_FAST)
-def _batch_kernel(lin, w, c, w2k, xk, pexp, gam, gi, out):
+def _batch_kernel(lin, w, c, w2k, gam, gi, out):
     """
     Accumulate the six spectral integrals of each row of ``lin``.
 
     ``lin`` (N, 15): the :data:`_LINEAR_FIELDS`; ``w`` (F,) [rad/s]; ``c`` (F,): quadrature
-    weight times ``Gz / 2``; ``w2k`` (F,): ``|W|²``; ``xk`` (F,): ``2π n / Ω_p`` (coherence
-    ``(1 + (xk b)²)^-pexp``, b = 2T + A; ``pexp`` = 0: independent tracks), or, when ``gam``
-    (U, F) has rows, the coherence ``gam[gi[i]]`` of design i (shared separations, computed
-    once); ``out`` (N, 6): ``∫ |W|² G_seat``, ``∫ |W|² G_floor``, ``∫ G_seat``,
+    weight times ``Gz / 2``; ``w2k`` (F,): ``|W|²``; ``gam`` (U, F): coherences, row ``gi[i]``
+    for design i; ``out`` (N, 6): ``∫ |W|² G_seat``, ``∫ |W|² G_floor``, ``∫ G_seat``,
     ``∫ G_travel``, ``∫ ω² |W|² G_seat``, ``∫ ω² G_travel`` (df).
     """
     nf = w.shape[0]
-    g = np.zeros(nf)
     for i in range(lin.shape[0]):
         kt, ct, ks, cs, kh, ch, mu, ms, mh, ju, js, s, a1, t, a = (
             lin[i, 0], lin[i, 1], lin[i, 2], lin[i, 3], lin[i, 4], lin[i, 5], lin[i, 6],
             lin[i, 7], lin[i, 8], lin[i, 9], lin[i, 10], lin[i, 11], lin[i, 12], lin[i, 13],
             lin[i, 14])
-        if gam.shape[0]:
-            g[:] = gam[gi[i]]
-        elif pexp != 0.0:
-            b = 2.0 * t + a
-            for j in range(nf):
-                g[j] = (1.0 + (xk[j] * b) ** 2) ** -pexp
+        g = gam[gi[i]]
         s_aw = s_floor = s_seat = s_travel = m2_aw = m2_travel = 0.0
         for j in range(nf):
             ys2, ya2, hs2, ht2 = _point(w[j], kt, ct, ks, cs, kh, ch, mu, ms, mh, ju, js, s,
@@ -314,15 +304,12 @@ def _batch_kernel(lin, w, c, w2k, xk, pexp, gam, gi, out):
         out[i, 3], out[i, 4], out[i, 5] = s_travel, m2_aw, m2_travel
 
 
-def _batch_numpy(lin, w, c, w2k, xk, pexp, gam, gi, out, chunk=2048):
+def _batch_numpy(lin, w, c, w2k, gam, gi, out, chunk=2048):
     """Pure-numpy path of :func:`_batch_kernel` (no numba): broadcast (chunk, F) arrays."""
     for i0 in range(0, lin.shape[0], chunk):
         cols = [lin[i0:i0 + chunk, k:k + 1] for k in range(lin.shape[1])]
         ys2, ya2, hs2, ht2 = _point(w, *cols)
-        if len(gam):
-            g = gam[gi[i0:i0 + chunk]]
-        else:
-            g = 0.0 if pexp == 0.0 else (1.0 + (xk * (2.0 * cols[13] + cols[14])) ** 2) ** -pexp
+        g = gam[gi[i0:i0 + chunk]]
         q = c * ((1.0 + g) * ys2 + (1.0 - g) * ya2) * w ** 4
         seat, travel = q * hs2, q * ht2
         out[i0:i0 + chunk] = np.stack([seat @ w2k, q @ w2k, seat.sum(axis=1),
@@ -411,26 +398,28 @@ def spectral_batch(designs, road_class: str = 'C', gd0: float = 0.0, speed: floa
     quad = f * (np.concatenate(([0.0], dl)) + np.concatenate((dl, [0.0]))) / 2.0
     W = _wk(f) if weighting is None else weighting(f)
     w2k = np.abs(np.asarray(W)) ** 2 * np.ones_like(f)
-    omega_p, pexp = LOHE_ZEHELEIN.get(cls, LOHE_ZEHELEIN['E'])
-    pexp = float(pexp) if coherence == 'lohe-zehelein' else 0.0
     lin = np.ascontiguousarray(P[:, _COLUMNS])
-    sep, gi = np.unique(2.0 * lin[:, 13] + lin[:, 14], return_inverse=True)
-    gam = np.zeros((0, n_freq))
-    if pexp and len(sep) * n_freq <= _GAMMA_TABLE:  # few separations: each computed once
-        gam = np.stack([lohe_zehelein(n, b, cls) for b in sep])
-    args = (2.0 * math.pi * f, quad * Gz / 2.0, w2k, 2.0 * math.pi * n / omega_p, pexp, gam)
-    gi = gi.astype(np.int64).reshape(-1)
+    args = (2.0 * math.pi * f, quad * Gz / 2.0, w2k)
     sums = np.zeros((lin.shape[0], 6))
     run = _batch_kernel if JIT_ENABLED else _batch_numpy
+
+    def task(span):
+        i0, i1 = span
+        if coherence == 'independent':
+            gam, gi = np.zeros((1, n_freq)), np.zeros(i1 - i0, dtype=np.int64)
+        else:  # lohe_zehelein itself, once per distinct separation of the span
+            sep, gi = np.unique(2.0 * lin[i0:i1, 13] + lin[i0:i1, 14], return_inverse=True)
+            gam = lohe_zehelein(n, sep[:, None], cls)
+        run(lin[i0:i1], *args, gam, gi.astype(np.int64).reshape(-1), sums[i0:i1])
+
     spans = [(i, min(i + chunk, len(lin))) for i in range(0, len(lin), chunk)]
     workers = min(workers or os.cpu_count() or 1, len(spans))
     if workers == 1:
-        for i0, i1 in spans:
-            run(lin[i0:i1], *args, gi[i0:i1], sums[i0:i1])
+        for span in spans:
+            task(span)
     else:
         with ThreadPoolExecutor(workers) as pool:
-            list(pool.map(lambda s: run(lin[s[0]:s[1]], *args, gi[s[0]:s[1]], sums[s[0]:s[1]]),
-                          spans))
+            list(pool.map(task, spans))
     m = dict(zip(('aw2', 'fl2', 'sa2', 'tr2', 'aw_m2', 'tr_m2'), sums.T.copy()))
     return {'a_w': np.sqrt(m['aw2']), 'floor_a_w': np.sqrt(m['fl2']),
             'seat_acc_rms': np.sqrt(m['sa2']), 'travel_rms': np.sqrt(m['tr2']),
