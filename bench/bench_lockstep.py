@@ -134,22 +134,27 @@ def two_processes(duration: float) -> tuple[float, int, float]:
     return end - start, timeouts, wait * 1e-3
 
 
-def one_process(duration: float) -> tuple[float, int, float]:
-    """Wall time [s] of the lockstep loop, both nodes in this process and one executor."""
+def one_process(duration: float, lockstep: bool = True) -> tuple[float, int, float]:
+    """
+    Wall time [s] of the lockstep loop, both nodes in this process and one executor.
+
+    ``lockstep=False``: the simulator alone, no controller (its own cost of a period).
+    """
     from rclpy.parameter import Parameter
     from truckseat_ros.ros.seat_controller_node import SeatControllerNode
     from truckseat_ros.ros.sim_node import SimNode
 
-    values = {'lockstep': True, 'real_time_factor': 0.0, 'duration': duration,
+    values = {'lockstep': lockstep, 'real_time_factor': 0.0, 'duration': duration,
               'road_class': 'C', 'road_seed': 1, 'lockstep_timeout': 10.0}
     sim = SimNode(autostart=False,
                   parameter_overrides=[Parameter(k, value=v) for k, v in values.items()])
-    ctrl = SeatControllerNode()
+    ctrl = SeatControllerNode() if lockstep else None
     import rclpy
 
     ex = rclpy.executors.SingleThreadedExecutor()
     ex.add_node(sim)
-    ex.add_node(ctrl)
+    if ctrl is not None:
+        ex.add_node(ctrl)
     sim.start()
     t0 = time.monotonic()
     try:
@@ -157,12 +162,15 @@ def one_process(duration: float) -> tuple[float, int, float]:
             ex.spin_once(timeout_sec=0.1)
         wall = time.monotonic() - t0
         ls = sim.lockstep
+        if ls is None:
+            return wall, 0, 0.0
         return wall, ls.timeouts, ls.wait_ns * 1e-9 / max(1, ls.waits)
     finally:
         sim.close()
         ex.shutdown(timeout_sec=1)
         sim.destroy_node()
-        ctrl.destroy_node()
+        if ctrl is not None:
+            ctrl.destroy_node()
 
 
 def main() -> None:
@@ -181,6 +189,9 @@ def main() -> None:
         rt = round_trip()
         print(f'bare rclpy round trip, two processes: {rt * 1e3:.3f} ms '
               f'({rt / 0.01 * 100:.1f} % of the 10 ms period)', flush=True)
+        wall, _, _ = one_process(args.duration, lockstep=False)
+        print(f'simulator alone (no lockstep, no controller), {args.duration:g} s: '
+              f'{wall:.3f} s wall, {wall / args.duration * 10:.3f} ms a period', flush=True)
         for _ in range(args.repeats):
             wall, to, wait = one_process(args.duration)
             print(f'one process (one SingleThreadedExecutor), {args.duration:g} s loop: '
