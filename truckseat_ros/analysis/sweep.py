@@ -363,7 +363,7 @@ def _time_scores(t, seat, floor, travel, ok, sc: Scenario, m_h, force=None) -> d
     sos = comfort.weighting_sos('Wk', fs)  # the comfort module's filter, over every design
     sw, fw = sosfilt(sos, s, axis=1), sosfilt(sos, f, axis=1)
     per = {k: [] for k in ('seat_acc_a_w_m_s2', 'seat_acc_vdv_m_s1_75', 'seat_acc_mtvv_m_s2',
-                            'floor_acc_a_w_m_s2', 'seat_acc_crest_factor')}
+                           'floor_acc_a_w_m_s2', 'seat_acc_crest_factor')}
     for i in range(len(s)):
         per['seat_acc_a_w_m_s2'].append(comfort.weighted_rms(sw[i], fs))
         per['seat_acc_vdv_m_s1_75'].append(comfort.vdv(sw[i], fs))
