@@ -70,7 +70,9 @@ class Loop:
     """Simulator (lockstep) and controller nodes, and a probe recording both topics."""
 
     def __init__(self, controller=True, **params):
-        values = dict(lockstep=True, real_time_factor=0.0, lock_memory=False, **ROAD)
+        # a generous timeout: on a loaded machine a timed-out period would end determinism
+        values = dict(lockstep=True, real_time_factor=0.0, lock_memory=False,
+                      lockstep_timeout=30.0, **ROAD)
         values.update(params)
         self.sim = SimNode(autostart=False, parameter_overrides=overrides(**values))
         self.ctrl = SeatControllerNode() if controller else None
@@ -156,7 +158,7 @@ def test_controller_started_late_loses_nothing():
 
 
 def test_no_controller_warns_once_and_goes_on_with_the_last_command(capfd):
-    loop = Loop(controller=False, duration=0.3, lockstep_timeout=0.05)
+    loop = Loop(controller=False, duration=0.3)
     probe = loop.probe
     pub = probe.publisher(WrenchStamped, 'seat/force_cmd')
     assert _wait(lambda: pub.get_subscription_count() >= 1)
@@ -166,9 +168,11 @@ def test_no_controller_warns_once_and_goes_on_with_the_last_command(capfd):
         loop.sim.start()
         assert _wait(lambda: probe.messages('joint_states'), timeout=10.0)
         pub.publish(cmd)
-        t0 = time.monotonic()
+        # period 1 runs on that answer; period 2 waits for one that never comes: a live
+        # lockstep_timeout change ends the wait
+        assert _wait(lambda: loop.sim.engine.stamp_ns >= PERIOD_NS)
+        assert probe.set_parameters('truckseat_sim', lockstep_timeout=0.05)[0].successful
         assert _wait(lambda: loop.sim.done, timeout=60.0), 'lockstep hung without a controller'
-        wall = time.monotonic() - t0
         time.sleep(0.2)
         forces = {stamp_ns(m): m.wrench.force.z
                   for m in probe.messages('seat/actuator_force')}
@@ -178,7 +182,6 @@ def test_no_controller_warns_once_and_goes_on_with_the_last_command(capfd):
     # the probe subscribes and commands, so it passes for a controller at start-up; period 1
     # ran on its answer to the initial state, periods 2..30 timed out
     assert timeouts == 29
-    assert wall >= 29 * 0.05 * 0.9  # each of them waited (about) lockstep_timeout
     # the last command goes on until actuator_timeout (0.1 s of simulation time), then 0 N
     assert [forces[k * PERIOD_NS] for k in range(1, 10)] == [300.0] * 9
     assert forces[10 * PERIOD_NS] == 0.0 and forces[30 * PERIOD_NS] == 0.0

@@ -108,11 +108,11 @@ class Lockstep:
             if self._answered:
                 return True
             t0 = time.monotonic_ns()
-            deadline = t0 + int(self.timeout * 1e9)
             self._cancel = False
             try:
                 while not self._answered:
                     now = time.monotonic_ns()
+                    deadline = t0 + int(self.timeout * 1e9)  # a live change applies now
                     if self._cancel or cancelled():
                         return False
                     if now >= deadline:
