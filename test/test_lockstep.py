@@ -252,3 +252,21 @@ def test_paced_in_real_time_the_loop_gives_the_same_numbers():
     assert [k for k, _ in states] == [k for k, _ in cmds] == ref.stamp_ns.tolist()
     np.testing.assert_allclose(np.array([x for _, x in states]), ref.x, rtol=0, atol=1e-9)
     np.testing.assert_allclose([f for _, f in cmds], ref.force_cmd, rtol=0, atol=1e-9)
+
+
+def test_step_while_paused_in_lockstep_never_blocks_the_executor():
+    loop = Loop(start_paused=True)
+    probe = loop.probe
+    try:
+        loop.sim.start()
+        assert _wait(lambda: len(probe.messages('seat/force_cmd')) == 1)  # the initial state's
+        for k in range(20):  # each step after the previous command arrived
+            assert probe.call(Trigger, 'step', Trigger.Request()).success
+            assert _wait(lambda n=k + 2: len(probe.messages('seat/force_cmd')) == n)
+        states, cmds = loop.record()
+    finally:
+        loop.close()
+    ref = _reference(0.2)
+    assert [k for k, _ in states] == [k for k, _ in cmds] == ref.stamp_ns.tolist()
+    np.testing.assert_allclose(np.array([x for _, x in states]), ref.x, rtol=0, atol=1e-9)
+    np.testing.assert_allclose([f for _, f in cmds], ref.force_cmd, rtol=0, atol=1e-9)
