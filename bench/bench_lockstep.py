@@ -29,9 +29,11 @@ Prints, in one run (its own ROS_DOMAIN_ID, discovery on localhost):
 3. the same two nodes in one process spun by one executor (as ``truckseat-bringup`` does).
 
 The load average is printed with the figures: timings on a shared machine are noisy.
-Executor: the nodes' own, rclpy's SingleThreadedExecutor. ``rclpy.experimental.EventsExecutor``
-(rclpy 9.1.2 here) was tried and not chosen: spun in a thread next to a publishing thread it
-kept a core busy and delivered no message within 2 s (and ignored SIGTERM).
+Executor: the executables' own, rclpy's SingleThreadedExecutor. ``rclpy.experimental.
+EventsExecutor`` (rclpy 9.1.2 here) was tried for the round trip and not used: spun in a
+background thread while the main thread published and blocked on an Event, it kept a core
+busy, delivered no message within 2 s and ignored SIGTERM (``truckseat-bringup`` spins it on
+its main thread: ``docs/bringup.md``).
 """
 
 from __future__ import annotations
