@@ -146,19 +146,19 @@ def impact(n, sub, n_acc):
     print(f'batch == single simulate() on the subsample (bit-identical seat_acc): {same}')
 
     print(f'load average before the timed runs: {load():.2f}')
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     fig = simulate_batch(P, store='figures', **kw)
-    t_batch = time.perf_counter() - t0
+    t_batch, c_batch = time.perf_counter() - t0, time.process_time() - c0
     load_b = load()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for p in P[:sub]:
         lsoda(p, r_lsoda)
-    t_lsoda = (time.perf_counter() - t0) / sub
+    t_lsoda, c_lsoda = (time.perf_counter() - t0) / sub, (time.process_time() - c0) / sub
     params = [Params(**dict(zip(FIELD_NAMES, p))) for p in P[:sub]]
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for p in params:
         simulate(p, **kw)
-    t_sim = (time.perf_counter() - t0) / sub
+    t_sim, c_sim = (time.perf_counter() - t0) / sub, (time.process_time() - c0) / sub
     rows = [(f'simulate_batch radau rtol {r_ours:g}, store=figures, '
              f'{fig.stats["workers"]} threads', t_batch, t_batch / n,
              f'ok {int(fig.ok.sum())}/{n}'),
@@ -168,6 +168,10 @@ def impact(n, sub, n_acc):
     print(f'{"run":<58} {"total [s]":>10} {"per design":>12}')
     for name, total, per, note in rows:
         print(f'{name:<58} {total:>10.2f} {per * 1e3:>9.3f} ms  {note}')
+    print(f'CPU time per design (all threads; robust to a shared machine): batch '
+          f'{c_batch / n * 1e3:.3f} ms, LSODA {c_lsoda * 1e3:.3f} ms, simulate() '
+          f'{c_sim * 1e3:.3f} ms -> LSODA / batch {c_lsoda * n / c_batch:.1f}x per core; '
+          f'thread speed-up of the batch {c_batch / t_batch:.2f} of {fig.stats["workers"]}')
     print(f'ratios: {t_lsoda * n / t_batch:.1f}x faster than the LSODA loop, '
           f'{t_sim * n / t_batch:.1f}x faster than the simulate() loop '
           f'(batch steps {fig.stats["steps"] / n:.0f}/design; load average after the batch '
@@ -187,9 +191,9 @@ def road_figure(n, n_single):
     single = [simulate(p, method='fixed', **kw) for p in params]
     t_single = (time.perf_counter() - t0) / n_single
     print(f'load average before the batch: {load():.2f}')
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     b = simulate_batch(P, store='figures', **kw)
-    t_batch = time.perf_counter() - t0
+    t_batch, c_batch = time.perf_counter() - t0, time.process_time() - c0
     rms = [float(np.sqrt(np.mean(r.seat_acc ** 2))) for r in single]
     same = np.array_equal(b.figures['seat_acc_rms'][:n_single], rms) or np.allclose(
         b.figures['seat_acc_rms'][:n_single], rms, rtol=1e-12, atol=0)
@@ -200,7 +204,9 @@ def road_figure(n, n_single):
     print(f'simulate(method=fixed, road) loop of {n_single}: {t_single:.2f} s per design -> '
           f'{t_single * n:.1f} s scaled; batch {t_single * n / t_batch:.1f}x faster; '
           f'seat_acc_rms equal to the single runs (1e-12): {same}')
-    print(f'load average after: {load():.2f}')
+    print(f'CPU time: {c_batch / (n * t_end * 1e3) * 1e6:.3f} us per tick and core; thread '
+          f'speed-up {c_batch / t_batch:.2f} of {b.stats["workers"]}; load average after: '
+          f'{load():.2f}')
 
 
 def main():

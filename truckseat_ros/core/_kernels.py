@@ -388,31 +388,34 @@ def workspace(n):
     ``fr``, 9 ``ys``, 10 ``dr``, 12 ``scale``, 13 ``fi`` (n,); 8 ``fc``, 11 ``dc`` (n,)
     complex; 15 ``G, H`` (2, 7, 5) and 16 the Jacobian's element vectors (16, 7); 18 the
     adaptive method's vectors (8, n) and 19 its guess and dense-output coefficients (2, 3, n);
-    20 and 21 the reduced solves' vectors (2, 5), real and complex.
+    20 and 21 the reduced solves' vectors and pivot reciprocals (3, 5), real and complex.
     """
     return (np.empty((2, NQ, NQ)), np.empty((NQ, NQ)), np.empty(NQ, np.int64),
             np.empty((NQ, NQ), np.complex128), np.empty(NQ, np.int64),
             np.empty((3, n)), np.empty((3, n)), np.empty(n), np.empty(n, np.complex128),
             np.empty(n), np.empty(n), np.empty(n, np.complex128), np.empty(n), np.empty(n),
             np.empty((3, n)), np.empty((2, NE, NQ)), np.empty((16, NE)), np.zeros((3, n)),
-            np.empty((8, n)), np.empty((2, 3, n)), np.empty((2, NQ)),
-            np.empty((2, NQ), np.complex128))
+            np.empty((8, n)), np.empty((2, 3, n)), np.empty((3, NQ)),
+            np.empty((3, NQ), np.complex128))
 
 
 @njit(inline='always')
-def reduced_factor_into(AB, mu, lu, piv):
+def reduced_factor_into(AB, mu, lu, piv, w):
     """
     Factor ``μ I - J`` through its 5 x 5 Schur complement ``μ² I - μ B - A`` into ``lu``.
 
     ``J = [[0, I], [A, B]]`` in (positions, velocities) blocks (``AB`` of
     :func:`jacobian_blocks_into`, the state interleaved as (q_j, q_j')); ``mu`` real or
-    complex, ``lu`` of its dtype.
+    complex, ``lu`` of its dtype; the reciprocals of the pivots go to ``w[2]`` ((3, 5), same
+    dtype) so that :func:`reduced_solve_into` multiplies instead of dividing.
     """
     for j in range(NQ):
         for k in range(NQ):
             lu[j, k] = -AB[0, j, k] - mu * AB[1, j, k]
         lu[j, j] += mu * mu
     lu_factor_into(lu, piv)
+    for j in range(NQ):
+        w[2, j] = 1.0 / lu[j, j]
 
 
 @njit(inline='always')
@@ -421,18 +424,28 @@ def reduced_solve_into(lu, piv, mu, AB, r, out, w):
     Solve ``(μ I - J) out = r`` (10,) with the factors of :func:`reduced_factor_into`.
 
     Rows 2j: ``μ y_q - y_v = r_q`` give ``y_v = μ y_q - r_q``; rows 2j+1 then reduce to
-    ``(μ² I - μ B - A) y_q = r_v + μ r_q - B r_q``. ``w`` (2, 5) scratch of the dtype of
-    ``r``; ``out`` must not be ``r``.
+    ``(μ² I - μ B - A) y_q = r_v + μ r_q - B r_q``. ``w`` (3, 5) of the dtype of ``r``: two
+    scratch rows and the pivot reciprocals; ``out`` must not be ``r``.
     """
+    b, y, inv = w[0], w[1], w[2]
     for j in range(NQ):
         acc = r[2 * j + 1] + mu * r[2 * j]
         for k in range(NQ):
             acc -= AB[1, j, k] * r[2 * k]
-        w[0, j] = acc
-    lu_solve_into(lu, piv, w[0], w[1])
+        b[j] = acc
+    for i in range(NQ):
+        acc = b[piv[i]]
+        for j in range(i):
+            acc -= lu[i, j] * y[j]
+        y[i] = acc
+    for i in range(NQ - 1, -1, -1):
+        acc = y[i]
+        for j in range(i + 1, NQ):
+            acc -= lu[i, j] * y[j]
+        y[i] = acc * inv[i]
     for j in range(NQ):
-        out[2 * j] = w[1, j]
-        out[2 * j + 1] = mu * w[1, j] - r[2 * j]
+        out[2 * j] = y[j]
+        out[2 * j + 1] = mu * y[j] - r[2 * j]
 
 
 @njit(inline='always')
@@ -459,8 +472,9 @@ def lu_factor_into(lu, piv):
         pivot = lu[k, k]
         if pivot == 0:
             continue
+        inv = 1.0 / pivot
         for i in range(k + 1, n):
-            lu[i, k] = lu[i, k] / pivot
+            lu[i, k] = lu[i, k] * inv
             f = lu[i, k]
             if f != 0:
                 for j in range(k + 1, n):
@@ -511,20 +525,34 @@ def radau_solve_into(x, u, p, linear, h, Z0, rtol, atol, tol, max_iter, ws):
     """
     Solve one Radau IIA step of ``h`` from ``x`` for the stage increments, in ``ws``.
 
-    Factors ``μ_r/h I - J`` and ``μ_c/h I - J`` (analytic Jacobian at ``x``, through their
-    5 x 5 Schur complements: :func:`reduced_factor_into`), then iterates
-    simplified Newton from ``Z0`` until the estimated error ``rate/(1-rate) ||ΔW/scale||``,
-    ``scale = atol + rtol |x|``, falls below ``tol``. Returns ``(converged, iterations)``;
-    the increments are ``ws[14]`` (3, n) and the real reduced factors ``ws[1], ws[2]`` (they
-    serve the adaptive error estimate, :func:`reduced_solve_into`). Allocates nothing.
+    The analytic Jacobian at ``x`` (:func:`jacobian_blocks_into`), then
+    :func:`radau_newton_into`. Returns ``(converged, iterations)``; the increments are
+    ``ws[14]`` (3, n). Allocates nothing.
+    """
+    jacobian_blocks_into(x, u, p, linear, ws[0], ws[15], ws[16])
+    converged, iters, _ = radau_newton_into(x, u, p, linear, h, Z0, rtol, atol, tol,
+                                            max_iter, ws)
+    return converged, iters
+
+
+@njit(inline='always')
+def radau_newton_into(x, u, p, linear, h, Z0, rtol, atol, tol, max_iter, ws):
+    """
+    Simplified Newton for one Radau IIA step of ``h`` from ``x``, Jacobian blocks in ``ws[0]``.
+
+    Factors ``μ_r/h I - J`` and ``μ_c/h I - J`` through their 5 x 5 Schur complements
+    (:func:`reduced_factor_into`), then iterates from ``Z0`` until the estimated error
+    ``rate/(1-rate) ||ΔW/scale||``, ``scale = atol + rtol |x|``, falls below ``tol``.
+    Returns ``(converged, iterations, rate)``; the increments are ``ws[14]`` (3, n) and the
+    real reduced factors ``ws[1], ws[2]`` (they serve the adaptive error estimate,
+    :func:`reduced_solve_into`). Allocates nothing.
     """
     AB, lur, pr, luc, pc, W, F, fr, fc, ys, dr, dc, scale, fi, Z = ws[:15]
     n = x.shape[0]
     mu_r = MU_REAL / h
     mu_c = complex(MU_CRE, MU_CIM) / h
-    jacobian_blocks_into(x, u, p, linear, AB, ws[15], ws[16])
-    reduced_factor_into(AB, mu_r, lur, pr)
-    reduced_factor_into(AB, mu_c, luc, pc)
+    reduced_factor_into(AB, mu_r, lur, pr, ws[20])
+    reduced_factor_into(AB, mu_c, luc, pc, ws[21])
     for i in range(n):
         scale[i] = atol + rtol * abs(x[i])
     for i in range(3):
@@ -579,7 +607,7 @@ def radau_solve_into(x, u, p, linear, h, Z0, rtol, atol, tol, max_iter, ws):
             converged = True
             break
         norm_old = nrm
-    return converged, k + 1
+    return converged, k + 1, rate
 
 
 @njit
@@ -775,6 +803,11 @@ def adaptive_into(x0, u, p, linear, t0, t_end, t_eval, ia, ib, rtol, atol, h0, m
     rhs_into(x, u, p, linear, f0)
     Zg[:, :] = 0.0
     have_guess = False
+    # The Jacobian is kept from step to step while Newton converges fast, as scipy's Radau
+    # does: recomputed after a step that took more than 2 iterations at a rate above 1e-3,
+    # and before retrying a step whose Newton failed with a kept one.
+    jacobian_blocks_into(x, u, p, linear, AB, ws[15], ws[16])
+    jac_current = True
     while t < t_end:
         if n_steps >= max_steps:
             status = 2
@@ -788,8 +821,13 @@ def adaptive_into(x0, u, p, linear, t0, t_end, t_eval, ia, ib, rtol, atol, h0, m
             h = t_end - t
         if not have_guess:
             Zg[:, :] = 0.0
-        ok, iters = radau_solve_into(x, u, p, linear, h, Zg, rtol, atol, newton_tol, 7, ws)
+        ok, iters, rate = radau_newton_into(x, u, p, linear, h, Zg, rtol, atol, newton_tol, 7,
+                                            ws)
         n_rhs += 3 * iters
+        if not ok and not jac_current:
+            jacobian_blocks_into(x, u, p, linear, AB, ws[15], ws[16])
+            jac_current = True
+            continue
         if not ok:
             h *= 0.5
             have_guess = False
@@ -866,6 +904,9 @@ def adaptive_into(x0, u, p, linear, t0, t_end, t_eval, ia, ib, rtol, atol, h0, m
             x[j] = xn[j]
         rhs_into(x, u, p, linear, f0)
         n_rhs += 1
+        jac_current = iters > 2 and rate > 1e-3
+        if jac_current:
+            jacobian_blocks_into(x, u, p, linear, AB, ws[15], ws[16])
         h_old = h
         err_old = max(en, 1e-10)
         h = hn
