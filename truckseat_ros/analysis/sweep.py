@@ -107,7 +107,7 @@ MIN_TASKS = 8
 #: ... and holds at most this many samples per series (about 40 MB of float64 each).
 MAX_BATCH_SAMPLES = 5_000_000
 #: Estimated cost per design and second of horizon [s] (2-core machine, one thread).
-COST_PER_S = {'radau': 1e-3, 'fixed': 8e-3}
+COST_PER_S = {'radau': 2e-4, 'fixed': 8e-3}
 #: Estimated cost of one spectral design [s] (independent of the duration).
 SPECTRAL_COST_S = 5e-5
 SCHEMA = 'truckseat_ros.analysis.sweep/1'
