@@ -220,17 +220,6 @@ def make_executor(kind: str):
     return SingleThreadedExecutor(), kind
 
 
-class _Wake:
-    """Stand-in of the simulator's ``done_guard`` for an executor without guard conditions."""
-
-    def __init__(self, executor):
-        self._executor = executor
-
-    def trigger(self) -> None:
-        """Wake the executor (as triggering the guard condition would)."""
-        self._executor.wake()
-
-
 class Bringup:
     """
     The bring-up's nodes and their executor.
@@ -260,24 +249,20 @@ class Bringup:
                     'lockstep'):
                 raise StartError(f'{LABELS["sim"]} ({NODE_NAMES["sim"]}) has no lockstep '
                                  'parameter: this version does not support lockstep')
-            if self.executor_kind == 'events':
-                # the EventsExecutor refuses guard conditions; the simulator triggers its
-                # done_guard only to wake the executor when it ends
-                sim.destroy_guard_condition(sim.done_guard)
-                sim.done_guard = _Wake(self.executor)
             for node in self.nodes.values():
                 self.executor.add_node(node)
         except BaseException:
             self.close()
             raise
 
-    @staticmethod
-    def _make(key: str, overrides: list[Parameter]):
+    def _make(self, key: str, overrides: list[Parameter]):
         """Create the node ``key`` (the simulator without its thread started)."""
         try:
             if key == 'sim':
                 from .sim_node import SimNode
-                return SimNode(autostart=False, parameter_overrides=overrides)
+                # the EventsExecutor refuses guard conditions: the run's end wakes it directly
+                wake = self.executor.wake if self.executor_kind == 'events' else None
+                return SimNode(autostart=False, on_done=wake, parameter_overrides=overrides)
             if key == 'road':
                 from .road_node import RoadNode
                 return RoadNode(parameter_overrides=overrides)
@@ -339,7 +324,7 @@ class Bringup:
         """Serve callbacks until the simulator is done or ``stop`` is set (a signal)."""
         sim = self.sim
         while not stop.is_set() and rclpy.ok() and not sim.done:
-            # wakes when a callback is due or the simulator ends (its done_guard); the
+            # wakes when a callback is due or the simulator ends (it wakes the executor); the
             # timeout bounds how long a signal waits for its handler to run
             self.executor.spin_once(timeout_sec=SIGNAL_POLL_S)
 
@@ -352,7 +337,7 @@ class Bringup:
         last, quiet_since = -1, time.monotonic()
         while rclpy.ok() and time.monotonic() < end:
             self.executor.spin_once(timeout_sec=0.05)
-            n = rec._received
+            n = rec.received
             now = time.monotonic()
             if n != last:
                 last, quiet_since = n, now

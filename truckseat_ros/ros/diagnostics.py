@@ -78,6 +78,11 @@ def report(node) -> DiagnosticArray:
         'sim_thread_cpu': str(node.pinned_cpu) if node.pinned_cpu is not None else 'any',
         'cpu_kept_awake': str(lim is not None and lim.held).lower(),
     }
+    gate = node.lockstep
+    timing['lockstep'] = 'off' if gate is None else 'on'
+    if gate is not None:
+        timing['lockstep_timeouts'] = str(gate.timeouts)
+        timing['lockstep_wait_ms_mean'] = f'{gate.wait_ns / 1e6 / max(1, gate.waits):.3f}'
     es, ss = e.stats, e.stepper.stats
     healthy = bool(np.all(np.isfinite(e.x)))
     out = node.last_sample.outputs

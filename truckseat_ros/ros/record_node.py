@@ -206,6 +206,11 @@ class RecordNode(Node):
 
     # ------------------------------------------------------------------ closing
     @property
+    def received(self) -> int:
+        """Return the number of messages received so far (every topic)."""
+        return self._received
+
+    @property
     def recorded_topics(self) -> list[str]:
         """Topics subscribed so far."""
         return sorted(self._subs)

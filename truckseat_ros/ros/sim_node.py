@@ -91,7 +91,7 @@ _DIAG_PERIOD_NS = 1_000_000_000
 class SimNode(Node):
     """The simulator node; see the module docstring and the README."""
 
-    def __init__(self, autostart: bool = True, **kwargs):
+    def __init__(self, autostart: bool = True, on_done=None, **kwargs):
         super().__init__(kwargs.pop('node_name', NODE_NAME), **kwargs)
         self._declare_parameters()
         g = self._get
@@ -157,7 +157,9 @@ class SimNode(Node):
         self._next_diag_ns = time.monotonic_ns() + _DIAG_PERIOD_NS
         self._cpu0 = time.process_time()
         self._wall0 = time.monotonic_ns()
-        self.done_guard = self.create_guard_condition(lambda: None)
+        # wakes the executor when the run ends: a guard condition, or the caller's callable
+        # (an executor without guard conditions, e.g. rclpy's EventsExecutor: its wake)
+        self._wake_on_done = on_done or self.create_guard_condition(lambda: None).trigger
         self._thread = threading.Thread(target=self._run, name='truckseat_sim', daemon=True)
         if autostart:
             self.start()
@@ -546,7 +548,7 @@ class SimNode(Node):
         except Exception as e:  # noqa: BLE001 - never die silently
             self.get_logger().fatal(f'simulation thread stopped: {e!r}')
             self.pacer.done = True
-            self.done_guard.trigger()
+            self._wake_on_done()
 
     def controller_matched(self) -> bool:
         """
@@ -601,7 +603,7 @@ class SimNode(Node):
     def _finish(self) -> None:
         self.pacer.done = True
         self.pacer.wake()
-        self.done_guard.trigger()
+        self._wake_on_done()
         self.get_logger().info(f'duration reached at t = {self.engine.t:.3f} s; stopping')
 
     def close(self) -> None:
@@ -665,7 +667,7 @@ def main(args=None) -> int:
         executor.add_node(node)
         while rclpy.ok() and not node.done:
             # the executor thread sleeps until a callback is due (or the node is done: the
-            # simulation thread triggers node.done_guard), so it rarely competes for the GIL
+            # simulation thread triggers its guard condition), so it rarely competes for the GIL
             executor.spin_once(timeout_sec=5.0)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
