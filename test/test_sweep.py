@@ -257,9 +257,22 @@ def test_sweep_on_a_local_dask_cluster_gives_the_in_process_scores(tmp_path):
         there = sw.run_sweep(SPACE, IMPACT, tmp_path / 'there', designs=8, batch_size=2,
                              scheduler=cluster.scheduler_address)
         assert len(cluster.scheduler_info['workers']) == 2
+
+        def stop(done, _key):
+            if done == 2:
+                raise Interrupt
+
+        cut = tmp_path / 'cut'  # interrupted on the cluster, resumed on it
+        with pytest.raises(Interrupt):
+            sw.run_sweep(SPACE, IMPACT, cut, designs=8, batch_size=2, on_batch=stop,
+                         scheduler=cluster.scheduler_address)
+        resumed = sw.run_sweep(SPACE, IMPACT, cut, designs=8, batch_size=2, resume=True,
+                               scheduler=cluster.scheduler_address)
     assert there.stats['where'].startswith('scheduler')
     assert there.stats['computed'] == 4
     pd.testing.assert_frame_equal(there.frame, here.frame)
+    assert resumed.stats['computed'] <= 1 and resumed.stats['reused'] >= 3
+    pd.testing.assert_frame_equal(resumed.frame, here.frame)
 
 
 def test_sweep_with_workers_starts_and_stops_its_own_cluster(tmp_path):

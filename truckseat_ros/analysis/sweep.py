@@ -111,6 +111,8 @@ COST_PER_S = {'radau': 2e-4, 'fixed': 8e-3}
 #: Estimated cost of one spectral design [s] (independent of the duration).
 SPECTRAL_COST_S = 5e-5
 SCHEMA = 'truckseat_ros.analysis.sweep/1'
+#: Seconds an interrupted Dask sweep waits for the batches in flight (they are kept).
+INTERRUPT_GRACE_S = 2 * TARGET_TASK_S
 #: Seconds to wait for a running scheduler (``--scheduler``).
 CONNECT_TIMEOUT_S = 10
 
@@ -670,7 +672,13 @@ def run_sweep(space: Sequence[SweepParam], scenario: Scenario, out: str | os.Pat
             try:
                 for fut in as_completed(futs):
                     finished(fut.result(), futs.pop(fut))
-            except BaseException:  # keep what is already done, drop the rest
+            except BaseException:  # let the running batches finish (a grace time), keep them
+                from distributed import wait
+
+                try:
+                    wait(list(futs), timeout=INTERRUPT_GRACE_S)
+                except Exception:  # noqa: BLE001 - timed out: keep what finished
+                    pass
                 for fut, key in list(futs.items()):
                     if fut.status == 'finished':
                         _write_atomic(fut.result(), bdir / f'{key}.parquet')
