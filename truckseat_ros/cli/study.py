@@ -21,13 +21,17 @@ Subcommands::
     truckseat-study record -o DIR [--t-end 10] [--no-progress] [--via-node] [--cases KEY,...]
     truckseat-study road -o OUT [--quick] [--classes A,B,C,D,E] [--speeds-kmh 60,90]
                          [--duration 600] [--seeds 3] [--model nonlinear] [--workers 2]
+    truckseat-study sweep -o OUT [--param NAME=LO:HI[:log|lin] ...] [--sampler grid|lhs] ...
+    truckseat-study control -o OUT [--quick] [--laws ...] [--seats paper,air] ...
 
 ``paper`` runs every case of :data:`truckseat_ros.analysis.study.CASES` with both models (or
 reads them from the bags ``DIR/<case>_<model>``) and writes ``OUT/fig03.png`` ...
 ``OUT/fig30.png``, ``OUT/report.md`` and ``OUT/report.json``; ``record`` writes those bags
 (:func:`write_sim_bag`, or the simulator node itself with ``--via-node``); ``road`` runs
 :mod:`truckseat_ros.analysis.road_study` and writes ``OUT/report.md``, ``report.json``,
-``results.csv`` and its figures. Details and exit codes: ``docs/study.md``.
+``results.csv`` and its figures; ``sweep`` (``study_sweep``, ``docs/sweep.md``) and ``control``
+(``study_control``, ``docs/control.md``) live in modules of their own. Details and exit codes:
+``docs/study.md``.
 """
 
 from __future__ import annotations
