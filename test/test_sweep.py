@@ -197,6 +197,39 @@ def test_spectral_scores_equal_spectral_response():
                                    math.sqrt(m0 * 2 * math.log(nu0 * 50.0)), rtol=1e-5)
 
 
+def test_road_parameters_swept_per_design():
+    """Speed and roughness per design: each row equals its own single run / spectral answer."""
+    sc = sw.Scenario('road', duration=2.0, settle=0.5, seeds=1, road_class='C')
+    names = ('k_h', 'vehicle_speed', 'road_gd0')
+    X = np.array([[1000.0, 15.0, 1e-4], [2500.0, 30.0, 4e-4], [1000.0, 15.0, 1e-4]])
+    df = sw.evaluate_batch([0, 1, 2], X, names, sc)
+    assert df['ok'].all() and list(df['design']) == [0, 1, 2]
+    for i, (k_h, v, g) in enumerate(X):
+        p = Params(k_h=float(k_h))
+        ref = _reference(p, simulate(p, t_end=2.0, x0=np.zeros(N_STATES), method='fixed',
+                                     road=make_road('C', gd0=float(g), seed=0), speed=float(v)),
+                         settle=0.5)
+        for key in ('seat_acc_a_w_m_s2', 'seat_travel_peak_m', 'seat_acc_vdv_m_s1_75'):
+            np.testing.assert_allclose(df[key].iloc[i], ref[key], rtol=1e-9, err_msg=key)
+    spec = sw.Scenario('road', duration=60.0, settle=10.0, model='linear', method='spectral')
+    ds = sw.evaluate_batch([0, 1, 2], X, names, spec)
+    for i, (k_h, v, g) in enumerate(X):
+        r = spectral_response(Params(k_h=float(k_h)), road_class='C', gd0=float(g), speed=v)
+        np.testing.assert_allclose(ds['seat_acc_a_w_m_s2'].iloc[i], r['a_w'], rtol=1e-9)
+    # the linear response scales with sqrt(Gd): an independent check of the roughness column
+    assert ds['seat_acc_a_w_m_s2'].iloc[0] == pytest.approx(
+        spectral_response(Params(k_h=1000.0), road_class='C', speed=15.0)['a_w']
+        * math.sqrt(1e-4 / 256e-6), rel=1e-9)
+
+
+def test_road_parameters_refused_in_the_impact_scenario(tmp_path):
+    space = [sw.parse_param('vehicle_speed=10:30')]
+    with pytest.raises(ParameterError, match='vehicle_speed'):
+        sw.run_sweep(space, sw.Scenario('impact', duration=1.0), tmp_path, designs=2)
+    with pytest.raises(ParameterError, match='road_class'):
+        sw.parse_param('road_class=1:2')
+
+
 # ------------------------------------------------------------------------------ resume
 class Interrupt(Exception):
     pass

@@ -16,7 +16,8 @@
 Seat design sweeps: sampling, batched scoring, Dask scale-out, resumable Parquet, Pareto fronts.
 
 The designs are a grid or a Latin hypercube (:class:`scipy.stats.qmc.LatinHypercube`) over
-model parameters of the table (:data:`~truckseat_ros.core.params.PARAMETER_BY_NAME`), every
+model parameters of the table (:data:`~truckseat_ros.core.params.PARAMETER_BY_NAME`) and, in
+the road scenario, the road parameters of :data:`ROAD_PARAMS` (speed, road roughness), every
 other parameter at the paper's value. They are cut into batches; one batch is one task
 (:func:`evaluate_batch`): :func:`~truckseat_ros.core.batch.simulate_batch` (or the spectral
 method) and the ISO 2631-1 scores of :mod:`.comfort`, named as :mod:`.report` names them. The
@@ -117,10 +118,15 @@ INTERRUPT_GRACE_S = 2 * TARGET_TASK_S
 CONNECT_TIMEOUT_S = 10
 
 
+#: Road parameters a sweep may vary (road scenario only): table name -> Scenario field.
+#: Designs are grouped by their values; each group runs as its own scenario.
+ROAD_PARAMS = {'vehicle_speed': 'speed', 'road_gd0': 'gd0'}
+
+
 # ------------------------------------------------------------------------------ the space
 @dataclass(frozen=True)
 class SweepParam:
-    """One swept model parameter: ``name`` over ``[lo, hi]``, ``'lin'`` or ``'log'`` spaced."""
+    """One swept parameter (model or road): ``name`` over ``[lo, hi]``, ``'lin'``/``'log'``."""
 
     name: str
     lo: float
@@ -129,9 +135,10 @@ class SweepParam:
 
     def __post_init__(self):
         spec = PARAMETER_BY_NAME.get(self.name)
-        if spec is None or not spec.model:
+        if spec is None or not (spec.model or self.name in ROAD_PARAMS):
             raise ParameterError('--param', self.name, 'a model parameter of the table ('
-                                 + ', '.join(FIELD_NAMES) + ')')
+                                 + ', '.join(FIELD_NAMES) + ') or a road parameter ('
+                                 + ', '.join(ROAD_PARAMS) + ')')
         lo, hi = spec.validate(self.lo), spec.validate(self.hi)
         if self.scale not in SCALES:
             raise ParameterError(f'--param {self.name} scale', self.scale,
@@ -231,8 +238,9 @@ class Scenario:
     What every design is scored on.
 
     ``kind`` 'impact' (the paper's initial state, ``duration`` s) or 'road' (ISO 8608
-    ``road_class`` at ``speed`` m/s from rest, ``duration`` s per seed, road seeds
-    0 .. ``seeds`` - 1, the same road per seed for every design, built with the paper's
+    ``road_class`` at ``speed`` m/s from rest, its ``Gd(n0)`` or ``gd0`` [m³] if > 0,
+    ``duration`` s per seed, road seeds 0 .. ``seeds`` - 1, the same road per seed for every
+    design, built with the paper's
     track geometry; the first ``settle`` s are not scored; scores are means over the seeds).
     ``model`` 'nonlinear' or 'linear'; ``method`` 'time' (simulate_batch) or 'spectral'
     (linear model, road only); ``dt`` the tick and sample interval [s].
@@ -242,6 +250,7 @@ class Scenario:
     duration: float = 10.0
     road_class: str = 'C'
     speed: float = 25.0
+    gd0: float = 0.0
     seeds: int = 3
     model: str = 'nonlinear'
     method: str = 'time'
@@ -279,6 +288,7 @@ class Scenario:
                 bad('--road-class', self.road_class, 'one of ' + ', '.join(ISO_CLASSES))
             if not (isinstance(self.speed, (int, float)) and 0 < self.speed <= 100):
                 bad('--speed', self.speed, '(0, 100] m/s')
+            PARAMETER_BY_NAME['road_gd0'].validate(self.gd0)
             if isinstance(self.seeds, bool) or not isinstance(self.seeds, int) or not (
                     1 <= self.seeds <= 1000):
                 bad('--seeds', self.seeds, 'an integer in [1, 1000]')
@@ -305,7 +315,7 @@ class Scenario:
         """Every setting, plus the integrator (part of each batch's hash)."""
         d = dataclasses.asdict(self)
         if self.kind == 'impact':
-            for k in ('road_class', 'speed', 'seeds'):
+            for k in ('road_class', 'speed', 'gd0', 'seeds'):
                 d.pop(k)
         return {**d, 'integrator': self.integrator}
 
@@ -325,10 +335,10 @@ def _batch_has_method() -> bool:
 
 
 @functools.lru_cache(maxsize=8)
-def _road(road_class: str, seed: int):
+def _road(road_class: str, seed: int, gd0: float = 0.0):
     from truckseat_ros.core.road_surface import make_road
 
-    return make_road(road_class, seed=seed)
+    return make_road(road_class, gd0=gd0, seed=seed)
 
 
 # ------------------------------------------------------------------------------ scoring
@@ -413,7 +423,8 @@ def _simulate(packed: np.ndarray, sc: Scenario, threads, seed: int | None):
     if _batch_has_method():
         kw['method'] = sc.integrator
     if seed is not None:
-        kw.update(x0=np.zeros(10), road=_road(sc.road_class, seed), speed=float(sc.speed))
+        kw.update(x0=np.zeros(10), road=_road(sc.road_class, seed, float(sc.gd0)),
+                  speed=float(sc.speed))
     designs = (packed if hasattr(batch, 'packed_designs') else
                [Params(**dict(zip(FIELD_NAMES, r))) for r in packed])
     return batch.simulate_batch(designs, **kw)
@@ -425,14 +436,15 @@ def _spectral_scores(packed: np.ndarray, sc: Scenario, threads) -> dict:
 
     T = sc.scored_s
     if hasattr(spectral, 'spectral_batch'):
-        r = spectral.spectral_batch(packed, road_class=sc.road_class, speed=float(sc.speed),
-                                    workers=threads)
+        r = spectral.spectral_batch(packed, road_class=sc.road_class, gd0=float(sc.gd0),
+                                    speed=float(sc.speed), workers=threads)
     else:  # one design at a time, moments of the returned PSDs
         r = {k: np.empty(len(packed)) for k in ('a_w', 'floor_a_w', 'seat_acc_rms',
                                                 'travel_rms', 'travel_m0', 'travel_m2')}
         for i, row in enumerate(packed):
             one = spectral.spectral_response(Params(**dict(zip(FIELD_NAMES, row))),
-                                             road_class=sc.road_class, speed=float(sc.speed))
+                                             road_class=sc.road_class, gd0=float(sc.gd0),
+                                             speed=float(sc.speed))
             for k in ('a_w', 'floor_a_w', 'seat_acc_rms', 'travel_rms'):
                 r[k][i] = one[k]
             f, g = one['f'], one['G_seat_travel']
@@ -467,12 +479,31 @@ def evaluate_batch(index: Sequence[int], rows: np.ndarray, names: Sequence[str],
 
     Columns: ``design``, every swept parameter, every score of the scenario's method, ``ok``
     (every record integrated and finite). ``threads``: simulate_batch's threads (default:
-    every CPU; 1 on a Dask worker).
+    every CPU; 1 on a Dask worker). Swept road parameters (:data:`ROAD_PARAMS`) split the batch
+    into groups of equal road values, each scored as its own scenario.
     """
-    import pandas as pd
-
     rows = np.atleast_2d(np.asarray(rows, dtype=np.float64))
     keys = [k for k, _u, _d in scenario.scores()]
+    road_cols = [j for j, name in enumerate(names) if name in ROAD_PARAMS]
+    if road_cols:
+        if scenario.kind != 'road':
+            raise ParameterError('--param', names[road_cols[0]], 'a model parameter (road '
+                                 'parameters only with --scenario road)')
+        model_cols = [j for j in range(len(names)) if j not in road_cols]
+        sc = {k: np.empty(len(rows)) for k in keys}
+        ok = np.empty(len(rows), bool)
+        groups: dict[tuple, list[int]] = {}
+        for i, r in enumerate(rows[:, road_cols].tolist()):
+            groups.setdefault(tuple(r), []).append(i)
+        for vals, sel in groups.items():
+            sub = dataclasses.replace(scenario, **{ROAD_PARAMS[names[j]]: float(v)
+                                                   for j, v in zip(road_cols, vals)})
+            part = evaluate_batch(np.asarray(index)[sel], rows[np.ix_(sel, model_cols)],
+                                  [names[j] for j in model_cols], sub, threads)
+            for k in keys:
+                sc[k][sel] = part[k].to_numpy()
+            ok[sel] = part['ok'].to_numpy()
+        return _frame(index, rows, names, keys, sc, ok)
     packed = np.tile(Params().as_array(), (len(rows), 1))  # no dataclass per design
     for j, name in enumerate(names):
         packed[:, FIELD_INDEX[name]] = rows[:, j]
@@ -492,9 +523,16 @@ def evaluate_batch(index: Sequence[int], rows: np.ndarray, names: Sequence[str],
             ok &= np.asarray(res.ok, bool)
         sc = {k: np.mean([a[k] for a in acc], axis=0) for k in keys}  # mean over seeds
         ok &= np.isfinite(sc['seat_acc_a_w_m_s2'])
+    return _frame(index, rows, names, keys, sc, ok)
+
+
+def _frame(index, rows, names, keys, scores, ok):
+    """One batch's DataFrame: design, swept parameters, scores, ok."""
+    import pandas as pd
+
     frame = {'design': np.asarray(index, dtype=np.int64)}
     frame.update({n: rows[:, j] for j, n in enumerate(names)})
-    frame.update({k: np.asarray(sc[k], float) for k in keys})
+    frame.update({k: np.asarray(scores[k], float) for k in keys})
     frame['ok'] = ok
     return pd.DataFrame(frame)
 
@@ -619,6 +657,10 @@ def run_sweep(space: Sequence[SweepParam], scenario: Scenario, out: str | os.Pat
     if workers is not None and scheduler is not None:
         raise ParameterError('--scheduler', scheduler, 'not together with --workers')
     names = tuple(p.name for p in space)
+    road_swept = [n for n in names if n in ROAD_PARAMS]
+    if road_swept and scenario.kind != 'road':
+        raise ParameterError('--param', road_swept[0], 'a model parameter (road parameters '
+                             'only with --scenario road)')
     X = sample_designs(space, sampler, designs, seed)
     n = len(X)
     size = default_batch_size(scenario, n) if batch_size is None else batch_size

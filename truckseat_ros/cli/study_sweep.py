@@ -35,7 +35,8 @@ def add_arguments(parser) -> None:
     a = parser.add_argument
     a('-o', '--output', required=True, metavar='OUT')
     a('--param', action='append', default=[], metavar='NAME=LO:HI[:log|lin]',
-      help='a swept model parameter (repeat the option), e.g. k_h=500:20000:log')
+      help='a swept model parameter, or with --scenario road vehicle_speed [m/s] or road_gd0 '
+           '[m^3] (repeat the option), e.g. k_h=500:20000:log')
     a('--sampler', default='lhs', help='lhs (Latin hypercube, default) or grid')
     a('--designs', type=int, default=64, metavar='N',
       help='designs (lhs); grid: the largest k^P <= N (default 64)')
@@ -46,6 +47,8 @@ def add_arguments(parser) -> None:
       help='start of each record not scored, s (default 0 impact, 10 road)')
     a('--road-class', default='C', metavar='C', help='ISO 8608 class (default C)')
     a('--speed', type=float, default=25.0, metavar='V', help='m/s (default 25)')
+    a('--gd0', type=float, default=0.0, metavar='M3',
+      help="road Gd(n0) [m^3] (default 0: the class's geometric mean)")
     a('--seeds', type=int, default=3, metavar='N',
       help='road seeds 0..N-1, scores averaged over them (default 3)')
     a('--model', default='nonlinear', help='nonlinear (default) or linear')
@@ -75,7 +78,7 @@ def run(args) -> int:
         scenario = sw.Scenario(
             kind=args.scenario, duration=(60.0 if road else 10.0) if args.duration is None
             else args.duration, road_class=args.road_class.strip().upper(),
-            speed=args.speed, seeds=args.seeds, model=args.model, method=args.method,
+            speed=args.speed, gd0=args.gd0, seeds=args.seeds, model=args.model, method=args.method,
             settle=(10.0 if road else 0.0) if args.settle is None else args.settle)
         designs = sw.sample_designs(space, args.sampler, args.designs, args.seed)
         if args.travel_limit is not None and not args.travel_limit > 0:
