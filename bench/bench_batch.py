@@ -58,6 +58,8 @@ DT = 1e-3
 GRID = np.arange(int(round(T_END / DT)) + 1) * DT
 LIMITS = (1e-4, 0.5, 0.01)  # seat_z [m], seat acc [m/s^2], seat acc after 50 ms
 KH, CH = FIELD_NAMES.index('k_h'), FIELD_NAMES.index('C_h')
+#: The tolerance ladder tried for both (atol = rtol / 100), loosest first.
+LADDER = (1e-3, 7e-4, 5e-4, 3e-4, 2e-4, 1e-4, 1e-5, 1e-6, 1e-7)
 
 
 def load():
@@ -135,8 +137,8 @@ def impact(n, sub, n_acc):
         b = simulate_batch(p[None], t_end=T_END, rtol=rtol, atol=rtol * 1e-2, method='radau')
         return b.x[0], b.seat_acc[0]
 
-    r_ours = pick((1e-3, 3e-4, 1e-4, 1e-5), ours, refs, 'simulate_batch radau')
-    r_lsoda = pick((1e-3, 1e-4, 1e-5, 1e-6, 1e-7), lsoda, refs, 'solve_ivp LSODA (jac)')
+    r_ours = pick(LADDER, ours, refs, 'simulate_batch radau')
+    r_lsoda = pick(LADDER, lsoda, refs, 'solve_ivp LSODA (jac)')
     kw = {'t_end': T_END, 'rtol': r_ours, 'atol': r_ours * 1e-2}
     # full check of the batch on the subsample against single simulate() runs
     b = simulate_batch(acc_set, store='series', **kw)

@@ -806,8 +806,8 @@ def adaptive_into(x0, u, p, linear, t0, t_end, t_eval, ia, ib, rtol, atol, h0, m
     # The Jacobian is kept from step to step while Newton converges fast, as scipy's Radau
     # does: recomputed after a step that took more than 2 iterations at a rate above 1e-3,
     # and before retrying a step whose Newton failed with a kept one.
-    jacobian_blocks_into(x, u, p, linear, AB, ws[15], ws[16])
-    jac_current = True
+    need_jac = True
+    jac_current = False
     while t < t_end:
         if n_steps >= max_steps:
             status = 2
@@ -821,12 +821,15 @@ def adaptive_into(x0, u, p, linear, t0, t_end, t_eval, ia, ib, rtol, atol, h0, m
             h = t_end - t
         if not have_guess:
             Zg[:, :] = 0.0
+        if need_jac:  # (one call site: the helpers are compiled inline)
+            jacobian_blocks_into(x, u, p, linear, AB, ws[15], ws[16])
+            jac_current = True
+            need_jac = False
         ok, iters, rate = radau_newton_into(x, u, p, linear, h, Zg, rtol, atol, newton_tol, 7,
                                             ws)
         n_rhs += 3 * iters
         if not ok and not jac_current:
-            jacobian_blocks_into(x, u, p, linear, AB, ws[15], ws[16])
-            jac_current = True
+            need_jac = True
             continue
         if not ok:
             h *= 0.5
@@ -904,9 +907,8 @@ def adaptive_into(x0, u, p, linear, t0, t_end, t_eval, ia, ib, rtol, atol, h0, m
             x[j] = xn[j]
         rhs_into(x, u, p, linear, f0)
         n_rhs += 1
-        jac_current = iters > 2 and rate > 1e-3
-        if jac_current:
-            jacobian_blocks_into(x, u, p, linear, AB, ws[15], ws[16])
+        need_jac = iters > 2 and rate > 1e-3
+        jac_current = False
         h_old = h
         err_old = max(en, 1e-10)
         h = hn
