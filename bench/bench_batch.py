@@ -68,7 +68,7 @@ def load():
 
 
 def designs(n, seed=0):
-    """Packed designs (n, N_PARAMS): the paper's, with k_h and C_h log-uniform."""
+    """Return n packed parameter sets (rows): the paper's, k_h and C_h log-uniform."""
     rng = np.random.default_rng(seed)
     P = np.tile(Params().as_array(), (n, 1))
     P[:, KH] = np.exp(rng.uniform(np.log(500.0), np.log(2e4), n))
