@@ -26,7 +26,7 @@ from ros_helpers import overrides, Probe, stamp_ns
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from truckseat_ros.core import Params
-from truckseat_ros.core.control import Controller, Skyhook
+from truckseat_ros.core.control import Controller, LQR, Skyhook, SlidingMode, WkLQR
 from truckseat_ros.ros.seat_controller_node import NODE_NAME, SeatControllerNode
 from truckseat_ros.ros.sim_node import SimNode
 
@@ -119,6 +119,41 @@ def test_skyhook_commands_answer_each_state_with_the_core_law_and_reach_the_actu
     applied = [actuator[t] for t in stamps[1:]]
     assert any(abs(f) > 1.0 for f in applied)
     np.testing.assert_allclose(applied, got[:-1], rtol=1e-12, atol=1e-12)
+
+
+def _core_law(law):
+    """Return the core law the node runs for ``law`` with its defaults (built independently)."""
+    p = Params()
+    lim = {'max_force': 1000.0, 'max_travel': 1.0}
+    if law == 'lqr':
+        return LQR.design(p, q_acc=1.0, q_travel=1e3, q_vel=1e3, r_force=1e-6, washout_hz=0.1,
+                          **lim)
+    if law == 'wk_lqr':
+        return WkLQR.design(p, q_travel=180.0, r_force=1e-7, q_vel=0.0, lag_s=0.01,
+                            floor_hz=1.9, period_s=0.01, **lim)
+    return SlidingMode(params=p, lam=2.0 * math.pi, eta=5.0, phi=0.05, track_hz=0.2, **lim)
+
+
+@pytest.mark.parametrize('law', ['lqr', 'wk_lqr', 'sliding_mode'])
+def test_model_based_laws_close_the_loop_through_ros(law):
+    loop = Loop(law=law)
+    try:
+        loop.step(40)
+        states = [m for m in loop.probe.messages('joint_states') if stamp_ns(m) > 0]
+        cmds = loop.probe.messages('seat/force_cmd')
+    finally:
+        loop.close()
+    assert len(states) == len(cmds) == 40
+    ref = Controller(_core_law(law))
+    a1 = Params().a1
+    expected, prev = [], None
+    for s in states:
+        dt = 0.01 if prev is None else (stamp_ns(s) - prev) * 1e-9
+        prev = stamp_ns(s)
+        expected.append(ref.force(_meas(s, a1), dt))
+    got = [c.wrench.force.z for c in cmds]
+    np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-9)
+    assert max(abs(f) for f in got) > 1.0
 
 
 def test_passive_law_sends_zeros():

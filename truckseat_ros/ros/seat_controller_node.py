@@ -42,12 +42,12 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
 from .common import declare_table, run_node
-from ..core.control import Controller, Law, LQR, measure, Skyhook, SlidingMode
+from ..core.control import Controller, Law, LQR, measure, Skyhook, SlidingMode, WkLQR
 from ..core.names import STATE_NAMES
 from ..core.params import PARAMETER_BY_NAME, ParameterError, Params, ParamSpec
 
 NODE_NAME = 'truckseat_seat_controller'
-LAWS = ('skyhook', 'lqr', 'sliding_mode', 'passive')
+LAWS = ('skyhook', 'lqr', 'wk_lqr', 'sliding_mode', 'passive')
 #: Model parameters shared with the simulator (same names, units and ranges): the seat and its
 #: mounting point, for the measurement, the LQR design and the sliding mode's force law.
 MODEL_PARAMETERS = ('m_h', 'k_h', 'C_h', 'a1', 'r1_h', 'r2_h', 'q1_h', 'q2_h')
@@ -72,6 +72,15 @@ CONTROLLER_PARAMETERS: tuple[ParamSpec, ...] = (
     _spec('q_travel', 1e3, '1/m^2', 'LQR weight of the seat travel', 0.0, 1e12),
     _spec('q_vel', 1e3, '1/(m/s)^2', 'LQR weight of the seat absolute velocity', 0.0, 1e12),
     _spec('r_force', 1e-6, '1/N^2', 'LQR weight of the force', 0.0, 1e6, low_open=True),
+    _spec('wk_q_travel', 180.0, '1/m^2', 'wk_lqr weight of the seat travel (a_w weighted by '
+          '1/(m/s^2)^2; 180 tuned for the paper seat, 140 for a 1.5 Hz air seat)', 0.0, 1e12),
+    _spec('wk_r_force', 1e-7, '1/N^2', 'wk_lqr weight of the force', 0.0, 1e6, low_open=True),
+    _spec('wk_q_vel', 0.0, '1/(m/s)^2', 'wk_lqr weight of the seat absolute velocity', 0.0,
+          1e12),
+    _spec('wk_floor_hz', 1.9, 'Hz', 'wk_lqr floor-velocity model corner (its gain becomes a '
+          'feed-forward of the measured floor velocity); 0: no floor model', 0.0, 1000.0),
+    _spec('wk_lag_s', 0.01, 's', "wk_lqr design's actuator lag: set it to the simulator's "
+          'actuator_time_constant', 0.0, 1.0),
     _spec('lam', 2.0 * math.pi, '1/s', 'sliding-mode surface slope', 0.0, 1e4, low_open=True),
     _spec('eta', 5.0, 'm/s^2', 'sliding-mode switching gain', 0.0, 1e4),
     _spec('phi', 0.05, 'm/s', 'sliding-mode boundary-layer thickness', 0.0, 1e3,
@@ -106,6 +115,11 @@ def make_law(values: dict) -> Law | None:
                           q_travel=values['q_travel'], q_vel=values['q_vel'],
                           r_force=values['r_force'], washout_hz=values['washout_hz'],
                           **limits)
+    if name == 'wk_lqr':
+        return WkLQR.design(model_params(values), q_travel=values['wk_q_travel'],
+                            r_force=values['wk_r_force'], q_vel=values['wk_q_vel'],
+                            lag_s=values['wk_lag_s'], floor_hz=values['wk_floor_hz'],
+                            period_s=1.0 / values['publish_rate_hz'], **limits)
     if name == 'sliding_mode':
         return SlidingMode(params=model_params(values), lam=values['lam'], eta=values['eta'],
                            phi=values['phi'], track_hz=values['track_hz'], **limits)
