@@ -113,25 +113,6 @@ def test_settings_are_validated_by_name(tmp_path, capsys):
         cs.run_control_study(max_force=0)
 
 
-def test_the_study_loop_equals_the_core_closed_loop_runner():
-    """The study's loop and core.closed_loop.run_closed_loop (lockstep's) agree bit for bit."""
-    closed_loop = pytest.importorskip('truckseat_ros.core.closed_loop')
-    from truckseat_ros.core.control import Controller
-    from truckseat_ros.core.road_surface import make_road
-
-    params = cs.seat_params('air')
-    road = make_road('C', seed=5, params=params)
-    law = cs.law_for('wk_lqr', 'air')
-    mine = cs.run_closed_loop_inprocess(params, law, road, 25.0, 2.0)
-    ref = closed_loop.run_closed_loop(params, Controller(law), 2.0, road=road, speed=25.0,
-                                      x0=np.zeros(10), actuator_max_force=cs.MAX_FORCE,
-                                      actuator_time_constant=cs.LAG_S)
-    assert np.array_equal(mine['seat_acc'], ref.seat_acc)
-    assert np.array_equal(mine['floor_acc'], ref.floor_acc)
-    assert np.array_equal(mine['command'], ref.force_cmd[:-1])
-    assert np.array_equal(mine['force'], ref.actuator_force[1:])
-
-
 def test_tune_law_improves_on_its_start_on_the_linear_model():
     r = cs.tune_law('air', 'wk_lqr', duration_s=DURATION, maxiter=3)
     first = r['evaluations'][0]

@@ -18,8 +18,9 @@ The controller study: the passive seat against every control law on ISO 8608 roa
 One job is one (seat, road class, seed): the road is generated once
 (:func:`~truckseat_ros.core.road_surface.make_road`) and driven at every speed by the passive
 seat and by each law. Every law runs through the node's code path
-(:func:`run_closed_loop_inprocess`): the simulator's :class:`~truckseat_ros.core.engine.SimEngine`
-with the node's actuator saturation and first-order lag, and
+(:func:`run_closed_loop_inprocess`, i.e. :func:`~truckseat_ros.core.closed_loop.run_closed_loop`,
+which a lockstep run through ROS equals bit for bit): the simulator's engine with the node's
+actuator saturation and first-order lag, and
 :class:`~truckseat_ros.core.control.Controller` called once per 10 ms publish period with
 :func:`~truckseat_ros.core.control.measure` of the published state, its command stamped with
 that state's stamp (applied from that tick on, as in lockstep). Scores are the road study's
@@ -38,14 +39,14 @@ from typing import Any
 
 import numpy as np
 from truckseat_ros.core import Params
-from truckseat_ros.core.control import Controller, LQR, measure, Skyhook, SlidingMode, WkLQR
-from truckseat_ros.core.engine import SimEngine
-from truckseat_ros.core.names import N_STATES
+from truckseat_ros.core.closed_loop import run_closed_loop
+from truckseat_ros.core.control import Controller, LQR, Skyhook, SlidingMode, WkLQR
+from truckseat_ros.core.names import N_STATES, STATE_NAMES
 from truckseat_ros.core.road_surface import ISO_CLASSES, make_road
 
 from . import report as rp
-from .comfort import comfort_summary
 from .plots import figure, finish, panel, plot_psd
+from .road_study import ride_scores
 
 __all__ = [
     'CONTROL_STUDY_SCHEMA', 'LAW_DEFAULTS', 'LAWS', 'METRICS', 'QUICK', 'SEATS', 'control_figures',
@@ -68,6 +69,8 @@ SEEDS = 3
 LAG_S = 0.01
 MAX_FORCE = 1000.0
 TUNE_SEED = 99  #: the road tune_law uses (not a study seed)
+_SEAT, _SEAT_DOT, _BODY, _BODY_DOT, _ROLL, _ROLL_DOT = (STATE_NAMES.index(n) for n in (
+    'seat_z', 'seat_z_dot', 'body_z', 'body_z_dot', 'body_roll', 'body_roll_dot'))
 LAWS = ('skyhook', 'lqr', 'wk_lqr', 'sliding_mode')
 SEATS = ('paper', 'air')
 #: ``--quick``: what changes from the full study.
@@ -134,63 +137,43 @@ def run_closed_loop_inprocess(params: Params, law, road, speed: float, duration_
                               lag_s: float = LAG_S, max_force: float = MAX_FORCE,
                               model: str = 'nonlinear') -> dict[str, np.ndarray]:
     """
-    Drive ``road`` at ``speed`` [m/s] with ``law`` (None: passive) as the node does; series out.
+    Drive ``road`` at ``speed`` [m/s] with ``law`` (None: passive) as the nodes do; series out.
 
-    Engine: 1 ms tick, from rest, ``actuator_max_force = max_force``, ``actuator_time_constant
-    = lag_s``, the default 0.1 s command timeout. Every 10 ms publish period (and at t = 0)
-    the state is measured (:func:`~truckseat_ros.core.control.measure`), the controller
-    answers with ``force(meas, 0.01)`` and the command is queued stamped with that state's
-    stamp, so it applies from that tick on. Returns per tick ``seat_acc``, ``floor_acc``
-    [m/s²]; per period ``t`` [s], ``travel`` [m], ``v_rel`` [m/s] (seat minus floor),
-    ``force`` (applied over the next tick) and ``command`` [N].
+    :func:`~truckseat_ros.core.closed_loop.run_closed_loop` (the lockstep loop's in-process
+    twin: engine with a 1 ms tick from rest, ``actuator_max_force = max_force``,
+    ``actuator_time_constant = lag_s``, the default 0.1 s command timeout, the controller once
+    per 10 ms period on :func:`~truckseat_ros.core.control.measure` of the published state).
+    Returns per tick ``seat_acc``, ``floor_acc`` [m/s²]; per period ``t`` [s] (the end of the
+    period), ``travel`` [m] and ``v_rel`` [m/s] (seat minus floor, at ``t``), ``force`` (the
+    applied force at ``t``) and ``command`` [N] (the command held over the period).
     """
-    e = SimEngine(params, model, int(round(TICK_S * 1e9)), np.zeros(N_STATES),
-                  actuator_max_force=max_force, road=road, speed=speed,
-                  actuator_time_constant=lag_s)
-    c = None if law is None else Controller(law)
-    n = int(round(duration_s / (TICK_S * PERIOD_TICKS)))
-    seat, floor = np.empty(n * PERIOD_TICKS), np.empty(n * PERIOD_TICKS)
-    per = np.empty((n, 5))
-    s = e.sample()
-    dt = TICK_S * PERIOD_TICKS
-    for i in range(n):
-        m = measure(s.x, params)
-        cmd = 0.0
-        if c is not None:
-            cmd = c.force(m, dt)
-            e.queue_force(cmd, s.stamp_ns)
-        s = e.advance(PERIOD_TICKS)
-        seat[i * PERIOD_TICKS:(i + 1) * PERIOD_TICKS] = s.seat_acc
-        floor[i * PERIOD_TICKS:(i + 1) * PERIOD_TICKS] = s.floor_acc
-        m = measure(s.x, params)
-        per[i] = (s.t, m[0] - m[2], m[1] - m[3], s.actuator_force, cmd)
-    return {'seat_acc': seat, 'floor_acc': floor, 't': per[:, 0], 'travel': per[:, 1],
-            'v_rel': per[:, 2], 'force': per[:, 3], 'command': per[:, 4]}
+    run = run_closed_loop(params, None if law is None else Controller(law), duration_s,
+                          road=road, speed=speed, x0=np.zeros(N_STATES), model=model,
+                          actuator_max_force=max_force, actuator_time_constant=lag_s)
+    x = run.x[1:]
+    th = x[:, _ROLL]
+    travel = x[:, _SEAT] - (x[:, _BODY] + params.a1 * np.sin(th))
+    v_rel = x[:, _SEAT_DOT] - (x[:, _BODY_DOT] + params.a1 * np.cos(th) * x[:, _ROLL_DOT])
+    return {'seat_acc': run.seat_acc, 'floor_acc': run.floor_acc,
+            't': run.stamp_ns[1:] * 1e-9, 'travel': travel, 'v_rel': v_rel,
+            'force': run.actuator_force[1:], 'command': run.force_cmd[:-1]}
 
 
 def scores(series: dict, settle_s: float = SETTLE_S) -> dict:
     """Return the :data:`METRICS` and Welch PSDs of one run's series after ``settle_s``."""
-    from scipy.signal import welch
-
     fs = 1.0 / TICK_S
     k = int(round(settle_s / TICK_S))
-    seat, floor = series['seat_acc'][k:], series['floor_acc'][k:]
     keep = series['t'] >= settle_s + TICK_S * PERIOD_TICKS - 0.5 * TICK_S
     travel, force, v_rel = (series[n][keep] for n in ('travel', 'force', 'v_rel'))
-    s = comfort_summary(seat, fs, exposure_s=SHIFT_S, floor_acc=floor)
-    f, psd_seat = welch(seat, fs, nperseg=WELCH_NPERSEG)
-    psd_floor = welch(floor, fs, nperseg=WELCH_NPERSEG)[1]
-    band = (f >= PSD_BAND_HZ[0]) & (f <= PSD_BAND_HZ[1])
+    ride = ride_scores(series['seat_acc'][k:], series['floor_acc'][k:], fs, WELCH_NPERSEG,
+                       PSD_BAND_HZ)
     power = force * v_rel  # power into the seat's relative motion by the actuator [W]
-    return {'seat_a_w_m_s2': s.a_w, 'seat_vdv_m_s1_75': s.vdv,
-            'seat_vdv_8h_m_s1_75': s.exposure.vdv_exposure, 'a8_m_s2': s.exposure.a8,
-            'seat_value': s.seat, 'floor_a_w_m_s2': s.floor_a_w,
+    return {**ride,
             'travel_peak_m': float(np.max(np.abs(travel))),
             'travel_rms_m': float(np.sqrt(np.mean(travel ** 2))),
             'force_peak_n': float(np.max(np.abs(force))),
             'force_rms_n': float(np.sqrt(np.mean(force ** 2))),
-            'power_abs_w': float(np.mean(np.abs(power))), 'power_net_w': float(np.mean(power)),
-            'f_hz': f[band], 'psd_seat': psd_seat[band], 'psd_floor': psd_floor[band]}
+            'power_abs_w': float(np.mean(np.abs(power))), 'power_net_w': float(np.mean(power))}
 
 
 def run_control_case(seat: str, road_class: str, seed: int, laws: Sequence[str] = LAWS,

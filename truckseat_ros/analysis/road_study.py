@@ -76,6 +76,28 @@ METRICS = (
 )
 
 
+def ride_scores(seat: np.ndarray, floor: np.ndarray, fs: float,
+                nperseg: int = WELCH_NPERSEG, band_hz=PSD_BAND_HZ) -> dict:
+    """
+    Return the road studies' comfort figures of one record of seat and floor acc [m/s²].
+
+    ISO 2631-1 by :func:`~.comfort.comfort_summary` (A(8) and the VDV dose for an 8 h shift)
+    and the Welch PSDs (``nperseg``) ``f_hz``, ``psd_seat``, ``psd_floor`` [(m/s²)²/Hz] over
+    ``band_hz``. Also used by the controller study.
+    """
+    from scipy.signal import welch
+
+    s = comfort_summary(seat, fs, exposure_s=SHIFT_S, floor_acc=floor)
+    f, psd_seat = welch(seat, fs, nperseg=nperseg)
+    psd_floor = welch(floor, fs, nperseg=nperseg)[1]
+    band = (f >= band_hz[0]) & (f <= band_hz[1])
+    return {'seat_a_w_m_s2': s.a_w, 'seat_vdv_m_s1_75': s.vdv,
+            'seat_vdv_8h_m_s1_75': s.exposure.vdv_exposure, 'a8_m_s2': s.exposure.a8,
+            'seat_value': s.seat, 'floor_a_w_m_s2': s.floor_a_w,
+            'seat_crest_factor': s.crest_factor,
+            'f_hz': f[band], 'psd_seat': psd_seat[band], 'psd_floor': psd_floor[band]}
+
+
 def run_road(road_class: str, seed: int, speeds_kmh: Sequence[float] = SPEEDS_KMH,
              duration_s: float = DURATION_S, model: str = 'nonlinear',
              settle_s: float = SETTLE_S, coherence: str = 'lohe-zehelein') -> list[dict]:
@@ -85,8 +107,6 @@ def run_road(road_class: str, seed: int, speeds_kmh: Sequence[float] = SPEEDS_KM
     Each dict also holds ``road_class``, ``gd0_m3``, ``speed_kmh``, ``seed`` and the Welch
     PSDs ``f_hz``, ``psd_seat``, ``psd_floor`` [(m/s²)²/Hz] of the record after ``settle_s``.
     """
-    from scipy.signal import welch
-
     road = make_road(road_class, seed=seed, coherence=coherence)
     fs, out = 1.0 / TICK_S, []
     for v in speeds_kmh:
@@ -94,20 +114,12 @@ def run_road(road_class: str, seed: int, speeds_kmh: Sequence[float] = SPEEDS_KM
                        method='fixed', road=road, speed=v / 3.6)
         run = run_from_sim(res)
         keep = run.tick_t >= settle_s - 0.5 * TICK_S
-        seat, floor = run.tick_seat_acc[keep], run.tick_floor_acc[keep]
-        s = comfort_summary(seat, fs, exposure_s=SHIFT_S, floor_acc=floor)
-        f, psd_seat = welch(seat, fs, nperseg=WELCH_NPERSEG)
-        psd_floor = welch(floor, fs, nperseg=WELCH_NPERSEG)[1]
-        band = (f >= PSD_BAND_HZ[0]) & (f <= PSD_BAND_HZ[1])
         out.append({
             'road_class': road_class, 'gd0_m3': road.gd0, 'speed_kmh': float(v),
-            'seed': int(seed), 'seat_a_w_m_s2': s.a_w, 'seat_vdv_m_s1_75': s.vdv,
-            'seat_vdv_8h_m_s1_75': s.exposure.vdv_exposure, 'a8_m_s2': s.exposure.a8,
-            'seat_value': s.seat, 'floor_a_w_m_s2': s.floor_a_w,
-            'seat_crest_factor': s.crest_factor,
+            'seed': int(seed),
+            **ride_scores(run.tick_seat_acc[keep], run.tick_floor_acc[keep], fs),
             'seat_travel_peak_m': float(np.max(np.abs(run.seat_travel[keep]))),
-            'road_rms_m': float(np.std(res.inputs[keep, INPUT_SLICES['road_z'].start])),
-            'f_hz': f[band], 'psd_seat': psd_seat[band], 'psd_floor': psd_floor[band]})
+            'road_rms_m': float(np.std(res.inputs[keep, INPUT_SLICES['road_z'].start]))})
     return out
 
 
