@@ -34,7 +34,6 @@ import dataclasses
 from dataclasses import dataclass, field
 import functools
 import hashlib
-import inspect
 import json
 import math
 import os
@@ -300,12 +299,10 @@ class Scenario:
 
     @property
     def integrator(self) -> str:
-        """``'spectral'``, or the simulate_batch method: 'radau' (impact, if offered), 'fixed'."""
+        """``'spectral'``, or the simulate_batch method: 'radau' (impact) or 'fixed' (road)."""
         if self.method == 'spectral':
             return 'spectral'
-        if self.kind == 'impact' and _batch_has_method():
-            return 'radau'
-        return 'fixed'
+        return 'radau' if self.kind == 'impact' else 'fixed'
 
     def scores(self) -> tuple:
         """Return the score table of this scenario's method."""
@@ -327,13 +324,6 @@ class Scenario:
         return COST_PER_S[self.integrator] * self.duration * seeds
 
 
-@functools.cache
-def _batch_has_method() -> bool:
-    from truckseat_ros.core.batch import simulate_batch
-
-    return 'method' in inspect.signature(simulate_batch).parameters
-
-
 @functools.lru_cache(maxsize=8)
 def _road(road_class: str, seed: int, gd0: float = 0.0):
     from truckseat_ros.core.road_surface import make_road
@@ -351,12 +341,12 @@ def _peak(a: np.ndarray) -> np.ndarray:
     return np.maximum(a.max(axis=1), -a.min(axis=1))
 
 
-def _time_scores(t, seat, floor, travel, ok, sc: Scenario, m_h, force=None) -> dict:
+def _time_scores(t, seat, floor, travel, ok, sc: Scenario, m_h) -> dict:
     """
     Scores (B,) of the series (B, T) of one record each, by the comfort functions.
 
-    ``force``: the seat force series if the batch has one; otherwise its peak is
-    :func:`seat_force_peak` of the seat acceleration (``m_h`` (B,) the seat masses).
+    The peak seat force is :func:`seat_force_peak` of the seat acceleration (``m_h`` (B,)
+    the seat masses).
     """
     from scipy.signal import sosfilt
 
@@ -393,9 +383,8 @@ def _time_scores(t, seat, floor, travel, ok, sc: Scenario, m_h, force=None) -> d
     vals['seat_acc_peak_m_s2'] = _peak(s)
     vals['seat_travel_peak_m'] = _peak(d)
     vals['seat_travel_rms_m'] = np.sqrt(np.einsum('ij,ij->i', d, d) / m)
-    vals['seat_force_peak_n'] = (_peak(force[rows, k0:]) if force is not None
-                                 else seat_force_peak(vals['seat_acc_peak_m_s2'],
-                                                      np.asarray(m_h)[rows]))
+    vals['seat_force_peak_n'] = seat_force_peak(vals['seat_acc_peak_m_s2'],
+                                                np.asarray(m_h)[rows])
     if sc.kind == 'impact':
         d0 = travel[rows, 0]
         vals['seat_travel_excursion_m'] = np.maximum(d.max(axis=1) - d0, d0 - d.min(axis=1))
@@ -419,47 +408,22 @@ def _simulate(packed: np.ndarray, sc: Scenario, threads, seed: int | None):
     from truckseat_ros.core import batch
 
     kw: dict[str, Any] = {'t_end': sc.duration, 'model': sc.model, 'dt': sc.dt,
-                          'workers': threads, 'store': 'series'}
-    if _batch_has_method():
-        kw['method'] = sc.integrator
+                          'workers': threads, 'store': 'series', 'method': sc.integrator}
     if seed is not None:
         kw.update(x0=np.zeros(10), road=_road(sc.road_class, seed, float(sc.gd0)),
                   speed=float(sc.speed))
-    designs = (packed if hasattr(batch, 'packed_designs') else
-               [Params(**dict(zip(FIELD_NAMES, r))) for r in packed])
-    return batch.simulate_batch(designs, **kw)
+    return batch.simulate_batch(packed, **kw)  # packed rows: no dataclass per design
 
 
 def _spectral_scores(packed: np.ndarray, sc: Scenario, threads) -> dict:
-    """Spectral scores (B,) of packed designs: ``spectral_batch`` if the module has it."""
+    """Spectral scores (B,) of packed designs (``spectral_batch``, ``gaussian_estimates``)."""
     from . import comfort, spectral
 
-    T = sc.scored_s
-    if hasattr(spectral, 'spectral_batch'):
-        r = spectral.spectral_batch(packed, road_class=sc.road_class, gd0=float(sc.gd0),
-                                    speed=float(sc.speed), workers=threads)
-    else:  # one design at a time, moments of the returned PSDs
-        r = {k: np.empty(len(packed)) for k in ('a_w', 'floor_a_w', 'seat_acc_rms',
-                                                'travel_rms', 'travel_m0', 'travel_m2')}
-        for i, row in enumerate(packed):
-            one = spectral.spectral_response(Params(**dict(zip(FIELD_NAMES, row))),
-                                             road_class=sc.road_class, gd0=float(sc.gd0),
-                                             speed=float(sc.speed))
-            for k in ('a_w', 'floor_a_w', 'seat_acc_rms', 'travel_rms'):
-                r[k][i] = one[k]
-            f, g = one['f'], one['G_seat_travel']
-            r['travel_m0'][i] = np.trapezoid(g * f, np.log(f))
-            r['travel_m2'][i] = np.trapezoid((2 * np.pi * f) ** 2 * g * f, np.log(f))
+    r = spectral.spectral_batch(packed, road_class=sc.road_class, gd0=float(sc.gd0),
+                                speed=float(sc.speed), workers=threads)
     a_w, floor_aw = np.asarray(r['a_w'], float), np.asarray(r['floor_a_w'], float)
-    if hasattr(spectral, 'gaussian_estimates'):
-        est = spectral.gaussian_estimates(r, T)
-        vdv, peak = est['vdv'], est['travel_peak']
-    else:
-        with np.errstate(divide='ignore', invalid='ignore'):
-            cycles = np.sqrt(r['travel_m2'] / r['travel_m0']) / (2 * np.pi) * T
-            peak = np.where(cycles > 1, np.sqrt(r['travel_m0'] * 2 * np.log(
-                np.maximum(cycles, 1.0))), np.nan)
-        vdv = (3.0 * T) ** 0.25 * a_w
+    est = spectral.gaussian_estimates(r, sc.scored_s)
+    vdv, peak = est['vdv'], est['travel_peak']
     with np.errstate(divide='ignore', invalid='ignore'):
         seat = np.where(floor_aw > 0, a_w / floor_aw, np.nan)
     return {
@@ -518,8 +482,7 @@ def evaluate_batch(index: Sequence[int], rows: np.ndarray, names: Sequence[str],
         for seed in seeds:
             res = _simulate(packed, scenario, threads, seed)
             acc.append(_time_scores(res.t, res.seat_acc, res.floor_acc, res.seat_travel,
-                                    res.ok, scenario, packed[:, FIELD_INDEX['m_h']],
-                                    getattr(res, 'seat_force', None)))
+                                    res.ok, scenario, packed[:, FIELD_INDEX['m_h']]))
             ok &= np.asarray(res.ok, bool)
         sc = {k: np.mean([a[k] for a in acc], axis=0) for k in keys}  # mean over seeds
         ok &= np.isfinite(sc['seat_acc_a_w_m_s2'])
