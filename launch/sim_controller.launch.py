@@ -34,7 +34,7 @@ from launch_ros.actions import Node
 PACKAGE = 'truckseat_ros'
 #: (name, default, description) of every launch argument.
 ARGUMENTS = (
-    ('law', '', "seat controller law: skyhook, lqr, sliding_mode, passive; 'none': no "
+    ('law', '', "seat controller law: skyhook, lqr, wk_lqr, sliding_mode, passive; 'none': no "
                 "controller; empty: the node's default (skyhook) or the params file's"),
     ('lockstep', 'false', 'true: each simulator period waits for its force command'),
     ('record_path', '', 'start the recorder, writing every topic to this bag directory'),

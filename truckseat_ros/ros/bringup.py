@@ -57,6 +57,8 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
+from .seat_controller_node import LAWS
+
 #: Node names (each node's own default), by the key bring-up uses for it.
 NODE_NAMES = {'sim': 'truckseat_sim', 'road': 'truckseat_road',
               'seat_controller': 'truckseat_seat_controller', 'record': 'truckseat_record'}
@@ -64,7 +66,7 @@ NODE_NAMES = {'sim': 'truckseat_sim', 'road': 'truckseat_road',
 LABELS = {'sim': 'the simulator', 'road': 'the road node',
           'seat_controller': 'the seat controller', 'record': 'the recorder'}
 #: Control laws ``--law`` accepts: the controller's own, and ``none`` for no controller.
-LAW_CHOICES = ('skyhook', 'lqr', 'sliding_mode', 'passive', 'none')
+LAW_CHOICES = (*LAWS, 'none')
 #: After the simulator's ``duration``: the recorder is drained until it has received nothing
 #: for QUIET_S [s of wall time], at most DRAIN_MAX_S.
 QUIET_S = 0.3
