@@ -1105,7 +1105,7 @@ def rhs_series(X, U, p, linear):
     n = X.shape[0]
     out = np.empty((n, NX))
     for i in range(n):
-        out[i] = rhs(X[i], U[i], p, linear)
+        rhs_into(X[i], U[i], p, linear, out[i])  # no temporary per row
     return out
 
 
