@@ -82,9 +82,15 @@ def test_cli_quick_writes_the_report(tmp_path):
     out = tmp_path / 'ctl'
     code = study.main(['control', '-o', str(out), '--quick', '--seats', 'air', '--laws',
                        'wk_lqr', '--duration', str(DURATION), '--workers', '1',
-                       '--no-progress'])
+                       '--ros-check', '3', '--no-progress'])
     assert code == EXIT_OK
     report = json.loads((out / 'report.json').read_text())
+    # the same law once through ROS (simulator and seat_controller nodes, lockstep): the
+    # states and commands received on the topics equal the study's in-process loop exactly
+    check = report['ros_check']
+    assert check['ran'] and check['periods'] == 300, check
+    assert check['bit_identical'] and check['max_state_diff'] == 0.0, check
+    assert 'bit-identical to the in-process loop' in (out / 'report.md').read_text()
     assert report['schema'] == cs.CONTROL_STUDY_SCHEMA
     cases = {c['law']: c for c in report['cases']}
     assert cases['wk_lqr']['a_w_change'] <= -0.3

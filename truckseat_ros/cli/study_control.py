@@ -48,6 +48,10 @@ def add_arguments(parser) -> None:
                         help='actuator and law saturation, N (default 1000)')
     parser.add_argument('--workers', type=int, default=2, metavar='N',
                         help='worker processes (default 2)')
+    parser.add_argument('--ros-check', type=float, default=10.0, metavar='S',
+                        help='also run one case (wk_lqr, or skyhook, on the first seat and '
+                             'class, fastest speed, seed 0) for S s through ROS in lockstep and '
+                             'compare it with the in-process loop; 0: skip (default 10)')
     parser.add_argument('--no-progress', action='store_true', help='no progress bar')
 
 
@@ -105,9 +109,13 @@ def run(args) -> int:
         return EXIT_USAGE
     finally:
         bar.close()
+    if args.ros_check > 0:
+        report['ros_check'] = _ros_check(cs, seats, laws, classes, speeds, args.ros_check, lag,
+                                         max_force)
     common.save_figures(out, cs.control_figures(report, spectra), 100)
     common.write_json(out / 'report.json', report)
-    (out / 'report.md').write_text(cs.render_control_markdown(report))
+    (out / 'report.md').write_text(cs.render_control_markdown(report)
+                                   + _ros_check_markdown(report.get('ros_check')))
     with open(out / 'results.csv', 'w', newline='') as fh:
         writer = csv.DictWriter(fh, fieldnames=list(report['runs'][0]))
         writer.writeheader()
@@ -116,3 +124,38 @@ def run(args) -> int:
                f'{len(report["figures"])} figures: {len(report["runs"])} runs in '
                f'{report["wall_time_s"]:.1f} s wall')
     return EXIT_OK
+
+
+def _ros_check(cs, seats, laws, classes, speeds, duration, lag, max_force) -> dict:
+    """One case through ROS in lockstep against the study's loop (or why it did not run)."""
+    law = next((n for n in ('wk_lqr', 'skyhook') if n in laws), None)
+    case = {'seat': seats[0], 'law': law, 'road_class': classes[0], 'seed': 0,
+            'speed_kmh': max(speeds), 'duration_s': duration}
+    if law is None:
+        return {**case, 'ran': False, 'reason': 'neither wk_lqr nor skyhook among --laws'}
+    try:
+        from truckseat_ros.ros.loop_check import ros_lockstep_check
+    except ImportError as exc:  # no ROS 2 here
+        return {**case, 'ran': False, 'reason': f'rclpy not available: {exc}'}
+    res = ros_lockstep_check(cs.seat_params(case['seat']),
+                             cs.law_for(law, case['seat'], lag, max_force), case['road_class'],
+                             0, case['speed_kmh'] / 3.6, duration, lag, max_force)
+    return {**case, 'ran': True, **res}
+
+
+def _ros_check_markdown(check) -> str:
+    if not check:
+        return ''
+    head = (f"\n## Through ROS in lockstep\n\n{check['law']} on the {check['seat']} seat, class "
+            f"{check['road_class']} seed 0 at {check['speed_kmh']:g} km/h, "
+            f"{check['duration_s']:g} s: ")
+    if not check['ran']:
+        return head + f"not run ({check['reason']}).\n"
+    verdict = ('every state and command bit-identical to the in-process loop'
+               if check['bit_identical'] else
+               f"NOT identical: max state difference {check['max_state_diff']:.3g}, max "
+               f"command difference {check['max_command_diff']:.3g} N")
+    return head + (f"simulator and seat_controller nodes (one process, lockstep, as fast as "
+                   f"possible) over {check['periods']} periods: {verdict}; "
+                   f"{check['real_time_factor']:.1f}x real time.\n")
+
