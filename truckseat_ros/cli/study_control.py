@@ -155,7 +155,6 @@ def _ros_check_markdown(check) -> str:
                if check['bit_identical'] else
                f"NOT identical: max state difference {check['max_state_diff']:.3g}, max "
                f"command difference {check['max_command_diff']:.3g} N")
-    return head + (f"simulator and seat_controller nodes (one process, lockstep, as fast as "
+    return head + ('simulator and seat_controller nodes (one process, lockstep, as fast as '
                    f"possible) over {check['periods']} periods: {verdict}; "
                    f"{check['real_time_factor']:.1f}x real time.\n")
-
