@@ -42,11 +42,11 @@ from truckseat_ros.core import Params
 from truckseat_ros.core.closed_loop import run_closed_loop
 from truckseat_ros.core.control import Controller, LQR, Skyhook, SlidingMode, WkLQR
 from truckseat_ros.core.names import N_STATES, STATE_NAMES
-from truckseat_ros.core.road_surface import ISO_CLASSES, make_road
+from truckseat_ros.core.road_surface import make_road
 
 from . import report as rp
 from .plots import figure, finish, panel, plot_psd
-from .road_study import ride_scores
+from .road_study import raise_first, ride_scores, road_checks
 
 __all__ = [
     'CONTROL_STUDY_SCHEMA', 'LAW_DEFAULTS', 'LAWS', 'METRICS', 'QUICK', 'SEATS', 'control_figures',
@@ -262,29 +262,16 @@ def tune_law(seat: str, law: str = 'wk_lqr', road_class: str = 'C', speed_kmh: f
 def _check(seats, laws, classes, speeds_kmh, duration_s, seeds, lag_s, max_force, workers,
            settle_s) -> None:
     """Raise ValueError naming the first setting outside its allowed range."""
-    n = duration_s / (TICK_S * PERIOD_TICKS)
-    checks = (
+    raise_first((
         ('seats', seats, bool(seats) and all(s in SEATS for s in seats),
          'one or more of ' + ', '.join(SEATS)),
         ('laws', laws, all(name in LAWS for name in laws), 'any of ' + ', '.join(LAWS)),
-        ('classes', classes, bool(classes) and all(c in ISO_CLASSES for c in classes),
-         'one or more of ' + ', '.join(ISO_CLASSES)),
-        ('speeds_kmh', speeds_kmh, bool(speeds_kmh) and all(
-            math.isfinite(v) and 0 < v <= 300 for v in speeds_kmh), 'values in (0, 300] km/h'),
-        ('settle_s', settle_s, math.isfinite(settle_s) and settle_s >= 0, '>= 0 s'),
-        ('duration_s', duration_s, math.isfinite(duration_s) and abs(n - round(n)) < 1e-6
-         and duration_s >= settle_s + WELCH_NPERSEG * TICK_S,
-         f'a multiple of 0.01 s, at least settle_s + {WELCH_NPERSEG * TICK_S:g} s '
-         '(one Welch segment)'),
-        ('seeds', seeds, isinstance(seeds, int) and seeds >= 1, 'an integer >= 1'),
+        *road_checks(classes, speeds_kmh, duration_s, seeds, workers, settle_s,
+                     TICK_S * PERIOD_TICKS, WELCH_NPERSEG),
         ('lag_s', lag_s, math.isfinite(lag_s) and 0 <= lag_s <= 1, '[0, 1] s'),
         ('max_force', max_force, math.isfinite(max_force) and 0 < max_force <= 1e6,
          '(0, 1e6] N'),
-        ('workers', workers, isinstance(workers, int) and workers >= 1, 'an integer >= 1'),
-    )
-    for name, value, ok, allowed in checks:
-        if not ok:
-            raise ValueError(f'{name} = {value!r} rejected: allowed {allowed}')
+    ))
 
 
 def run_control_study(seats: Sequence[str] = SEATS, laws: Sequence[str] = LAWS,

@@ -123,26 +123,37 @@ def run_road(road_class: str, seed: int, speeds_kmh: Sequence[float] = SPEEDS_KM
     return out
 
 
-def _check(classes, speeds_kmh, duration_s, seeds, model, workers, settle_s) -> None:
-    """Raise ValueError naming the first setting outside its allowed range."""
-    n = duration_s / TICK_S
-    checks = (
+def road_checks(classes, speeds_kmh, duration_s, seeds, workers, settle_s,
+                period_s: float = TICK_S, nperseg: int = WELCH_NPERSEG) -> tuple:
+    """Return the road studies' setting checks: ``(name, value, ok, allowed)`` rows."""
+    n = duration_s / period_s
+    seg = nperseg * TICK_S
+    return (
         ('classes', classes, bool(classes) and all(c in ISO_CLASSES for c in classes),
          'one or more of ' + ', '.join(ISO_CLASSES)),
         ('speeds_kmh', speeds_kmh, bool(speeds_kmh) and all(
             math.isfinite(v) and 0 < v <= 300 for v in speeds_kmh), 'values in (0, 300] km/h'),
         ('settle_s', settle_s, math.isfinite(settle_s) and settle_s >= 0, '>= 0 s'),
         ('duration_s', duration_s, math.isfinite(duration_s) and abs(n - round(n)) < 1e-6
-         and duration_s >= settle_s + WELCH_NPERSEG * TICK_S,
-         f'a multiple of {TICK_S:g} s, at least settle_s + {WELCH_NPERSEG * TICK_S:g} s '
+         and duration_s >= settle_s + seg,
+         f'a multiple of {period_s:g} s, at least settle_s + {seg:g} s '
          '(one Welch segment)'),
         ('seeds', seeds, isinstance(seeds, int) and seeds >= 1, 'an integer >= 1'),
-        ('model', model, model in ('nonlinear', 'linear'), "'nonlinear' or 'linear'"),
         ('workers', workers, isinstance(workers, int) and workers >= 1, 'an integer >= 1'),
     )
+
+
+def raise_first(checks) -> None:
+    """Raise ValueError naming the first ``(name, value, ok, allowed)`` row that is not ok."""
     for name, value, ok, allowed in checks:
         if not ok:
             raise ValueError(f'{name} = {value!r} rejected: allowed {allowed}')
+
+
+def _check(classes, speeds_kmh, duration_s, seeds, model, workers, settle_s) -> None:
+    """Raise ValueError naming the first setting outside its allowed range."""
+    raise_first(road_checks(classes, speeds_kmh, duration_s, seeds, workers, settle_s) + (
+        ('model', model, model in ('nonlinear', 'linear'), "'nonlinear' or 'linear'"),))
 
 
 def run_road_study(classes: Sequence[str] = CLASSES, speeds_kmh: Sequence[float] = SPEEDS_KMH,
