@@ -46,6 +46,7 @@ from truckseat_ros.core.road_surface import make_road
 
 from . import report as rp
 from .plots import figure, finish, panel, plot_psd
+from .road_study import METRICS as ROAD_METRICS
 from .road_study import raise_first, ride_scores, road_checks
 
 __all__ = [
@@ -90,12 +91,7 @@ LAW_DEFAULTS = {
 }
 #: Per-run figures: key, unit, label.
 METRICS = (
-    ('seat_a_w_m_s2', 'm/s²', 'seat a_w (Wk)'),
-    ('seat_vdv_m_s1_75', 'm/s^1.75', 'seat VDV of the record'),
-    ('seat_vdv_8h_m_s1_75', 'm/s^1.75', 'seat VDV for 8 h'),
-    ('a8_m_s2', 'm/s²', 'A(8), 8 h'),
-    ('seat_value', '1', 'SEAT'),
-    ('floor_a_w_m_s2', 'm/s²', 'floor a_w (Wk)'),
+    *ROAD_METRICS[:6],  # the ISO 2631-1 figures of road_study.ride_scores
     ('travel_peak_m', 'm', 'peak travel'),
     ('travel_rms_m', 'm', 'r.m.s. travel'),
     ('force_peak_n', 'N', 'peak force'),
