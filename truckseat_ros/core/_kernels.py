@@ -197,27 +197,25 @@ def generalized_forces(x, u, p, linear):
 
 
 @njit(inline='always')
-def rhs_into(x, u, p, linear, dx):
+def _angles_and_body_forces(x, u, p, linear):
     """
-    State derivative ``x' = f(x, u)`` into a preallocated ``dx`` (10,), with scalars only.
+    Return roll sines/cosines, suspension and seat forces and ``d_h`` of state ``x``.
 
-    Same equations as :func:`generalized_forces` / :func:`mass_vector` (a test checks both
-    against an independent transcription of the paper), in the form the integrator calls
-    most often.
+    ``(su, cu, ss, cs, fs1, fs2, fh, dh)`` (linear: small angles); ``fh`` includes the
+    actuator. The one transcription of the suspension and seat elements that :func:`rhs_into` and
+    :func:`seat_series` share (so their seat acceleration is bit-identical).
     """
     xu, xud, xs, xsd, xh, xhd = x[0], x[1], x[2], x[3], x[4], x[5]
     tu, tud, ts, tsd = x[6], x[7], x[8], x[9]
     if linear:
         su, cu, ss, cs = tu, 1.0, ts, 1.0
-        r1t = r2t = q1t = q2t = r1s = r2s = q1s = q2s = r1h = r2h = q1h = q2h = 0.0
+        r1s = r2s = q1s = q2s = r1h = r2h = q1h = q2h = 0.0
     else:
         su, cu, ss, cs = math.sin(tu), math.cos(tu), math.sin(ts), math.cos(ts)
-        r1t, r2t, q1t, q2t = p[R1_T], p[R2_T], p[Q1_T], p[Q2_T]
         r1s, r2s, q1s, q2s = p[R1_S], p[R2_S], p[Q1_S], p[Q2_S]
         r1h, r2h, q1h, q2h = p[R1_H], p[R2_H], p[Q1_H], p[Q2_H]
-    s, a1, t = p[S_], p[A1], p[T_]
-    ta = t + p[A_]
-    ks, cs_, kh, ch, kt, ct = p[K_S], p[C_S], p[K_H], p[C_H], p[K_T], p[C_T]
+    s, a1 = p[S_], p[A1]
+    ks, cs_, kh, ch = p[K_S], p[C_S], p[K_H], p[C_H]
     rel = xs - xu
     relv = xsd - xud
     rs = s * (ss - su)
@@ -226,8 +224,30 @@ def rhs_into(x, u, p, linear, dx):
            + damper_force(relv + rsv, cs_, q1s, q2s))
     fs2 = (spring_force(rel - rs, ks, r1s, r2s)
            + damper_force(relv - rsv, cs_, q1s, q2s))
-    fh = (spring_force(xh - xs - a1 * ss, kh, r1h, r2h)
+    dh = xh - xs - a1 * ss
+    fh = (spring_force(dh, kh, r1h, r2h)
           + damper_force(xhd - xsd - a1 * cs * tsd, ch, q1h, q2h)) - u[U_F]
+    return su, cu, ss, cs, fs1, fs2, fh, dh
+
+
+@njit(inline='always')
+def rhs_into(x, u, p, linear, dx):
+    """
+    State derivative ``x' = f(x, u)`` into a preallocated ``dx`` (10,), with scalars only.
+
+    Same equations as :func:`generalized_forces` / :func:`mass_vector` (a test checks both
+    against an independent transcription of the paper), in the form the integrator calls
+    most often.
+    """
+    xu, xud, tud, tsd = x[0], x[1], x[7], x[9]
+    su, cu, ss, cs, fs1, fs2, fh, _ = _angles_and_body_forces(x, u, p, linear)
+    if linear:
+        r1t = r2t = q1t = q2t = 0.0
+    else:
+        r1t, r2t, q1t, q2t = p[R1_T], p[R2_T], p[Q1_T], p[Q2_T]
+    s, a1, t = p[S_], p[A1], p[T_]
+    ta = t + p[A_]
+    kt, ct = p[K_T], p[C_T]
     cut = cu * tud
     ft1 = (spring_force(xu + ta * su - u[U_Z], kt, r1t, r2t)
            + damper_force(xud + ta * cut - u[U_ZD], ct, q1t, q2t))
@@ -239,9 +259,9 @@ def rhs_into(x, u, p, linear, dx):
            + damper_force(xud - ta * cut - u[U_ZD + 3], ct, q1t, q2t))
     dx[0] = xud
     dx[1] = ((fs1 + fs2) - (ft1 + ft2 + ft3 + ft4)) / p[M_U]
-    dx[2] = xsd
+    dx[2] = x[3]
     dx[3] = (fh - (fs1 + fs2)) / p[M_S]
-    dx[4] = xhd
+    dx[4] = x[5]
     dx[5] = -fh / p[M_H]
     dx[6] = tud
     dx[7] = (s * (fs1 - fs2) + t * (ft3 - ft2) + ta * (ft4 - ft1)) * cu / p[J_U]
@@ -267,28 +287,8 @@ def seat_series(x, u, p, linear):
     ``x_s'' + a1 θ_s''``) and the seat spring deflection ``x_h - x_s - a1 sin θ_s`` (linear:
     ``a1 θ_s``); the tyre forces, which none of them needs, are not evaluated.
     """
-    xu, xud, xs, xsd, xh, xhd = x[0], x[1], x[2], x[3], x[4], x[5]
-    tu, tud, ts, tsd = x[6], x[7], x[8], x[9]
-    if linear:
-        su, cu, ss, cs = tu, 1.0, ts, 1.0
-        r1s = r2s = q1s = q2s = r1h = r2h = q1h = q2h = 0.0
-    else:
-        su, cu, ss, cs = math.sin(tu), math.cos(tu), math.sin(ts), math.cos(ts)
-        r1s, r2s, q1s, q2s = p[R1_S], p[R2_S], p[Q1_S], p[Q2_S]
-        r1h, r2h, q1h, q2h = p[R1_H], p[R2_H], p[Q1_H], p[Q2_H]
-    s, a1 = p[S_], p[A1]
-    ks, cs_, kh, ch = p[K_S], p[C_S], p[K_H], p[C_H]
-    rel = xs - xu
-    relv = xsd - xud
-    rs = s * (ss - su)
-    rsv = s * (cs * tsd - cu * tud)
-    fs1 = (spring_force(rel + rs, ks, r1s, r2s)
-           + damper_force(relv + rsv, cs_, q1s, q2s))
-    fs2 = (spring_force(rel - rs, ks, r1s, r2s)
-           + damper_force(relv - rsv, cs_, q1s, q2s))
-    dh = xh - xs - a1 * ss
-    fh = (spring_force(dh, kh, r1h, r2h)
-          + damper_force(xhd - xsd - a1 * cs * tsd, ch, q1h, q2h)) - u[U_F]
+    _, _, ss, cs, fs1, fs2, fh, dh = _angles_and_body_forces(x, u, p, linear)
+    s, a1, tsd = p[S_], p[A1], x[9]
     body = (fh - (fs1 + fs2)) / p[M_S]
     roll = (s * (fs2 - fs1) + a1 * fh) * cs / p[J_S]
     if linear:
