@@ -20,8 +20,10 @@ import sys
 
 import numpy as np
 import pytest
+from truckseat_ros.core import _kernels as K
 from truckseat_ros.core import ParameterError, Params, simulate, Stepper
 from truckseat_ros.core.batch import FIGURE_NAMES, simulate_batch
+from truckseat_ros.core.names import PAPER_INITIAL_STATE
 from truckseat_ros.core.params import FIELD_NAMES, N_PARAMS
 from truckseat_ros.core.road_surface import make_road
 
@@ -136,6 +138,25 @@ def test_radau_batch_is_bit_identical_to_single_adaptive_runs(model):
         np.testing.assert_allclose(b.seat_travel[i], _travel(r.x, p, model == 'linear'),
                                    rtol=1e-13, atol=1e-16)
     assert b.stats['steps'] > 0
+
+
+@pytest.mark.parametrize('store', ['states', 'figures'])
+def test_radau_batch_beyond_the_kernel_sine_range_is_bit_identical_too(store):
+    # roll angles beyond π/4: the dense output's vectorised series redo those samples with
+    # libm (the scalar path); the series and the figures must not notice the switch
+    x0 = np.array(PAPER_INITIAL_STATE, float)
+    x0[6], x0[8] = 1.1, -0.9
+    b = simulate_batch(DESIGNS[:3], t_end=1.0, x0=x0, store=store)
+    full = simulate_batch(DESIGNS[:3], t_end=1.0, x0=x0)
+    for i, p in enumerate(DESIGNS[:3]):
+        r = simulate(p, t_end=1.0, x0=x0)
+        wide = np.maximum(np.abs(r.x[:, 6]), np.abs(r.x[:, 8])) > K.POLY_RANGE
+        assert 0 < wide.sum() < len(wide)  # both paths taken
+        np.testing.assert_array_equal(full.seat_acc[i], r.seat_acc)
+        np.testing.assert_array_equal(b.x_end[i], r.x[-1])
+        rms = np.sqrt(np.mean(r.seat_acc ** 2))
+        np.testing.assert_allclose(b.figures['seat_acc_rms'][i], rms, rtol=1e-13)
+        assert b.figures['seat_acc_peak'][i] == np.abs(r.seat_acc).max()
 
 
 def test_radau_batch_with_inputs_restarts_as_simulate_does():

@@ -81,6 +81,22 @@ def test_generalized_force_form_matches_scalar_form():
             np.testing.assert_allclose(a[1::2], Q / K.mass_vector(p), rtol=1e-12, atol=1e-9)
 
 
+def test_kernel_sine_and_cosine_are_within_an_ulp_and_libm_beyond_their_range():
+    # reference: the x87 long double sinl/cosl (64-bit mantissa), rounded once to double
+    rng = np.random.default_rng(5)
+    r = K.POLY_RANGE
+    a = np.concatenate([rng.uniform(-r, r, 20000), np.linspace(-r, r, 2001),
+                        [0.0, 1e-300, -1e-12, 1e-5]])
+    got = np.array([K.sin_cos(v) for v in a])
+    ref = np.stack([np.sin(a.astype(np.longdouble)), np.cos(a.astype(np.longdouble))], 1)
+    ulp = np.abs(got - ref) / np.spacing(np.abs(ref).astype(float))
+    assert ulp[:, 0].max() <= 1.0 and ulp[:, 1].max() <= 1.5
+    assert got[-4, 0] == 0.0 and got[-3, 0] == 1e-300 and got[-4, 1] == 1.0
+    wide = np.array([-3.0, -1.0, np.nextafter(r, 1.0), 2.5, 40.0])
+    np.testing.assert_array_equal([K.sin_cos(v) for v in wide],
+                                  np.stack([np.sin(wide), np.cos(wide)], 1))
+
+
 def _fd_jacobian(f, x, eps=1e-6):
     J = np.zeros((10, 10))
     for j in range(10):

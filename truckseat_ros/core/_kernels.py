@@ -74,6 +74,42 @@ def layout_stamp():
     return LAYOUT_STAMP
 
 
+#: Taylor coefficients of sin (x³ ... x¹⁷) and cos (x² ... x¹⁸): :func:`sin_cos_poly`.
+_S3, _S5, _S7, _S9, _S11, _S13, _S15, _S17 = (
+    (-1.0) ** i / math.factorial(2 * i + 1) for i in range(1, 9))
+_C2, _C4, _C6, _C8, _C10, _C12, _C14, _C16, _C18 = (
+    (-1.0) ** i / math.factorial(2 * i) for i in range(1, 10))
+#: The range of :func:`sin_cos_poly` (|a| <= π/4); :func:`sin_cos` uses libm beyond.
+POLY_RANGE = math.pi / 4.0
+
+
+@njit(inline='always')
+def sin_cos_poly(a):
+    """
+    ``(sin a, cos a)`` by their Taylor polynomials to a¹⁷ / a¹⁸, for ``|a| <= π/4`` [rad].
+
+    The truncation error is below 1e-19 on that range; measured against long double
+    sinl/cosl the result is within 0.72 ulp (sin) and 1.08 ulp (cos) of the exact value
+    (libm's: 0.51, 0.50; test ``test_core_model``). Plain arithmetic, so LLVM vectorises a loop
+    of it, which it cannot do with libm's calls (the llvmlite wheels have no SVML): that makes
+    the batch's dense output about twice as fast. Outside the range use :func:`sin_cos`.
+    """
+    z = a * a
+    s = a + a * z * (_S3 + z * (_S5 + z * (_S7 + z * (_S9 + z * (_S11 + z * (
+        _S13 + z * (_S15 + z * _S17)))))))
+    c = 1.0 + z * (_C2 + z * (_C4 + z * (_C6 + z * (_C8 + z * (_C10 + z * (_C12 + z * (
+        _C14 + z * (_C16 + z * _C18))))))))
+    return s, c
+
+
+@njit(inline='always')
+def sin_cos(a):
+    """``(sin a, cos a)``: :func:`sin_cos_poly` for ``|a| <= π/4``, libm beyond; every kernel's."""
+    if abs(a) <= POLY_RANGE:
+        return sin_cos_poly(a)
+    return math.sin(a), math.cos(a)
+
+
 @njit(inline='always')
 def element_laws_into(p, linear, law):
     """Fill ``law`` (6, 7) with the per-element coefficients of :func:`element_laws`."""
@@ -105,7 +141,8 @@ def geometry_into(x, u, p, linear, d, v, G, H, qd):
         su, cu, ss, cs = tu, 1.0, ts, 1.0
         hsu, hss = 0.0, 0.0
     else:
-        su, cu, ss, cs = math.sin(tu), math.cos(tu), math.sin(ts), math.cos(ts)
+        su, cu = sin_cos(tu)
+        ss, cs = sin_cos(ts)
         hsu, hss = -su, -ss
     s, a1, t, ta = p[S_], p[A1], p[T_], p[T_] + p[A_]
     G[:, :] = 0.0
@@ -197,25 +234,34 @@ def generalized_forces(x, u, p, linear):
 
 
 @njit(inline='always')
-def _angles_and_body_forces(x, u, p, linear):
+def _seat_coeffs(p, linear):
     """
-    Return roll sines/cosines, suspension and seat forces and ``d_h`` of state ``x``.
+    Return the parameters :func:`_body_forces` and :func:`_seat_outputs` read, as floats.
 
-    ``(su, cu, ss, cs, fs1, fs2, fh, dh)`` (linear: small angles); ``fh`` includes the
-    actuator. The one transcription of the suspension and seat elements that :func:`rhs_into` and
-    :func:`seat_series` share (so their seat acceleration is bit-identical).
+    ``(S, a1, k_s, C_s, k_h, C_h, r1_s, r2_s, q1_s, q2_s, r1_h, r2_h, q1_h, q2_h, m_s, J_s,
+    m_h)`` (linear: the nonlinear coefficients zero). Read once before a loop over samples,
+    so that loop holds no loads LLVM must assume a store may change (it then vectorises it).
     """
-    xu, xud, xs, xsd, xh, xhd = x[0], x[1], x[2], x[3], x[4], x[5]
-    tu, tud, ts, tsd = x[6], x[7], x[8], x[9]
     if linear:
-        su, cu, ss, cs = tu, 1.0, ts, 1.0
         r1s = r2s = q1s = q2s = r1h = r2h = q1h = q2h = 0.0
     else:
-        su, cu, ss, cs = math.sin(tu), math.cos(tu), math.sin(ts), math.cos(ts)
         r1s, r2s, q1s, q2s = p[R1_S], p[R2_S], p[Q1_S], p[Q2_S]
         r1h, r2h, q1h, q2h = p[R1_H], p[R2_H], p[Q1_H], p[Q2_H]
-    s, a1 = p[S_], p[A1]
-    ks, cs_, kh, ch = p[K_S], p[C_S], p[K_H], p[C_H]
+    return (p[S_], p[A1], p[K_S], p[C_S], p[K_H], p[C_H], r1s, r2s, q1s, q2s, r1h, r2h, q1h,
+            q2h, p[M_S], p[J_S], p[M_H])
+
+
+@njit(inline='always')
+def _body_forces(c, xu, xud, xs, xsd, xh, xhd, tud, tsd, su, cu, ss, cs, uf):
+    """
+    Suspension and seat forces ``(fs1, fs2, fh, dh)`` from the states and the roll trig.
+
+    ``c`` from :func:`_seat_coeffs`; ``fh`` includes the actuator force ``uf``; ``dh`` is the
+    seat deflection. The one transcription of the suspension and seat elements that
+    :func:`rhs_into`, :func:`seat_series` and the batch's dense output share (so their seat
+    accelerations are bit-identical).
+    """
+    s, a1, ks, cs_, kh, ch, r1s, r2s, q1s, q2s, r1h, r2h, q1h, q2h, _, _, _ = c
     rel = xs - xu
     relv = xsd - xud
     rs = s * (ss - su)
@@ -226,7 +272,45 @@ def _angles_and_body_forces(x, u, p, linear):
            + damper_force(relv - rsv, cs_, q1s, q2s))
     dh = xh - xs - a1 * ss
     fh = (spring_force(dh, kh, r1h, r2h)
-          + damper_force(xhd - xsd - a1 * cs * tsd, ch, q1h, q2h)) - u[U_F]
+          + damper_force(xhd - xsd - a1 * cs * tsd, ch, q1h, q2h)) - uf
+    return fs1, fs2, fh, dh
+
+
+@njit(inline='always')
+def _seat_outputs(c, linear, xu, xud, xs, xsd, xh, xhd, tud, tsd, su, cu, ss, cs, uf):
+    """Seat acceleration, floor acceleration and seat travel (see :func:`seat_series`)."""
+    fs1, fs2, fh, dh = _body_forces(c, xu, xud, xs, xsd, xh, xhd, tud, tsd, su, cu, ss, cs, uf)
+    s, a1 = c[0], c[1]
+    body = (fh - (fs1 + fs2)) / c[14]
+    roll = (s * (fs2 - fs1) + a1 * fh) * cs / c[15]
+    if linear:
+        floor = body + a1 * roll
+    else:
+        floor = body + a1 * (cs * roll - ss * tsd * tsd)
+    return -fh / c[16], floor, dh
+
+
+@njit(inline='always')
+def _roll_trig(tu, ts, linear):
+    """``(sin θ_u, cos θ_u, sin θ_s, cos θ_s)`` (linear: small angles)."""
+    if linear:
+        return tu, 1.0, ts, 1.0
+    su, cu = sin_cos(tu)
+    ss, cs = sin_cos(ts)
+    return su, cu, ss, cs
+
+
+@njit(inline='always')
+def _angles_and_body_forces(x, u, p, linear):
+    """
+    Return roll sines/cosines, suspension and seat forces and ``d_h`` of state ``x``.
+
+    ``(su, cu, ss, cs, fs1, fs2, fh, dh)`` (linear: small angles); ``fh`` includes the
+    actuator (:func:`_body_forces`).
+    """
+    su, cu, ss, cs = _roll_trig(x[6], x[8], linear)
+    fs1, fs2, fh, dh = _body_forces(_seat_coeffs(p, linear), x[0], x[1], x[2], x[3], x[4], x[5],
+                                    x[7], x[9], su, cu, ss, cs, u[U_F])
     return su, cu, ss, cs, fs1, fs2, fh, dh
 
 
@@ -287,15 +371,9 @@ def seat_series(x, u, p, linear):
     ``x_s'' + a1 θ_s''``) and the seat spring deflection ``x_h - x_s - a1 sin θ_s`` (linear:
     ``a1 θ_s``); the tyre forces, which none of them needs, are not evaluated.
     """
-    _, _, ss, cs, fs1, fs2, fh, dh = _angles_and_body_forces(x, u, p, linear)
-    s, a1, tsd = p[S_], p[A1], x[9]
-    body = (fh - (fs1 + fs2)) / p[M_S]
-    roll = (s * (fs2 - fs1) + a1 * fh) * cs / p[J_S]
-    if linear:
-        floor = body + a1 * roll
-    else:
-        floor = body + a1 * (cs * roll - ss * tsd * tsd)
-    return -fh / p[M_H], floor, dh
+    su, cu, ss, cs = _roll_trig(x[6], x[8], linear)
+    return _seat_outputs(_seat_coeffs(p, linear), linear, x[0], x[1], x[2], x[3], x[4], x[5],
+                         x[7], x[9], su, cu, ss, cs, u[U_F])
 
 
 @njit(inline='always')
@@ -388,7 +466,8 @@ def workspace(n):
     ``fr``, 9 ``ys``, 10 ``dr``, 12 ``scale``, 13 ``fi`` (n,); 8 ``fc``, 11 ``dc`` (n,)
     complex; 15 ``G, H`` (2, 7, 5) and 16 the Jacobian's element vectors (16, 7); 18 the
     adaptive method's vectors (8, n) and 19 its guess and dense-output coefficients (2, 3, n);
-    20 and 21 the reduced solves' vectors and pivot reciprocals (3, 5), real and complex.
+    20 and 21 the reduced solves' vectors and pivot reciprocals (3, 5), real and complex;
+    22 the adaptive method's dense-output block (15 * DENSE_BLOCK,) (:func:`_dense_block`).
     """
     return (np.empty((2, NQ, NQ)), np.empty((NQ, NQ)), np.empty(NQ, np.int64),
             np.empty((NQ, NQ), np.complex128), np.empty(NQ, np.int64),
@@ -396,7 +475,7 @@ def workspace(n):
             np.empty(n), np.empty(n), np.empty(n, np.complex128), np.empty(n), np.empty(n),
             np.empty((3, n)), np.empty((2, NE, NQ)), np.empty((16, NE)), np.zeros((3, n)),
             np.empty((8, n)), np.empty((2, 3, n)), np.empty((3, NQ)),
-            np.empty((3, NQ), np.complex128))
+            np.empty((3, NQ), np.complex128), np.empty(15 * DENSE_BLOCK))
 
 
 @njit(inline='always')
@@ -766,6 +845,138 @@ def new_figure_sums():
     return acc
 
 
+#: Samples per block of the dense output (:func:`_dense_block`), a compile-time trip count.
+DENSE_BLOCK = 32
+# rows of the dense-output block buffer (ws[22], (15 * DENSE_BLOCK,)): states 0-9, then
+_DB_S, _DB_UF, _DB_SEAT, _DB_FLOOR, _DB_TRAVEL = 10, 11, 12, 13, 14
+
+
+@njit(inline='always')
+def _dense_block(x, Q, t, h, t_eval, c0, m, p, linear, U, series, W):
+    """
+    Dense output of samples ``c0 .. c0 + m - 1`` of a step into the block buffer ``W``.
+
+    States from the collocation polynomial and, if ``series``, seat acceleration, floor
+    acceleration and travel by :func:`_seat_outputs` with :func:`sin_cos_poly`, right for
+    ``|θ| <= π/4``. Returns how many slots have a roll angle beyond (their series are redone
+    by :func:`_deliver_block` with :func:`seat_series`). The loops run over all
+    ``DENSE_BLOCK`` slots (the tail repeats the last sample) and hold nothing but arithmetic
+    on values read before them, so LLVM vectorises them across samples; the expressions are
+    the scalar ones, so every sample is bit-identical to :func:`seat_series` of its state.
+    """
+    B = DENSE_BLOCK
+    for k in range(m):
+        W[_DB_S * B + k] = (t_eval[c0 + k] - t) / h
+    for k in range(m, B):
+        W[_DB_S * B + k] = W[_DB_S * B + m - 1]
+    for k in range(B):
+        s = W[_DB_S * B + k]
+        for j in range(NX):
+            W[j * B + k] = x[j] + s * (Q[0, j] + s * (Q[1, j] + s * Q[2, j]))
+    if not series:
+        return 0
+    for k in range(B):
+        W[_DB_UF * B + k] = U[c0 + min(k, m - 1), U_F]
+    if linear:  # (one function each, without flags: LLVM vectorises both)
+        _dense_seat_linear(W, _seat_coeffs(p, True))
+        return 0
+    return _dense_seat_nonlinear(W, _seat_coeffs(p, False))
+
+
+@njit
+def _dense_seat_nonlinear(W, c):
+    """Seat, floor and travel of every slot of a :func:`_dense_block`; slots beyond π/4."""
+    B = DENSE_BLOCK
+    wide = 0
+    for k in range(B):
+        tu, ts = W[6 * B + k], W[8 * B + k]
+        su, cu = sin_cos_poly(tu)
+        ss, cs = sin_cos_poly(ts)
+        sa, fa, da = _seat_outputs(c, False, W[k], W[B + k], W[2 * B + k], W[3 * B + k],
+                                   W[4 * B + k], W[5 * B + k], W[7 * B + k], W[9 * B + k],
+                                   su, cu, ss, cs, W[_DB_UF * B + k])
+        W[_DB_SEAT * B + k] = sa
+        W[_DB_FLOOR * B + k] = fa
+        W[_DB_TRAVEL * B + k] = da
+        wide += 1 if max(abs(tu), abs(ts)) > POLY_RANGE else 0
+    return wide
+
+
+@njit
+def _dense_seat_linear(W, c):
+    """Seat, floor and travel of every slot of a :func:`_dense_block` (linear model)."""
+    B = DENSE_BLOCK
+    for k in range(B):
+        sa, fa, da = _seat_outputs(c, True, W[k], W[B + k], W[2 * B + k], W[3 * B + k],
+                                   W[4 * B + k], W[5 * B + k], W[7 * B + k], W[9 * B + k],
+                                   W[6 * B + k], 1.0, W[8 * B + k], 1.0, W[_DB_UF * B + k])
+        W[_DB_SEAT * B + k] = sa
+        W[_DB_FLOOR * B + k] = fa
+        W[_DB_TRAVEL * B + k] = da
+
+
+@njit(fastmath={'reassoc'})
+def _block_sums(W, m, acc):
+    """
+    Add slots ``0 .. m - 1`` of a block to the figure sums ``acc`` (:func:`_accumulate`).
+
+    The sums of squares are summed in the order LLVM vectorises (``reassoc``: equal to the
+    sample-by-sample sums to rounding, ~1e-16 relative); the extremes are exact.
+    """
+    B = DENSE_BLOCK
+    s0 = s1 = s2 = 0.0
+    for k in range(m):
+        sa, fa, da = W[_DB_SEAT * B + k], W[_DB_FLOOR * B + k], W[_DB_TRAVEL * B + k]
+        s0 += sa * sa
+        s1 += fa * fa
+        s2 += da * da
+    peak, lo, hi = acc[3], acc[4], acc[5]
+    for k in range(m):  # (a loop of its own: fast-math never touches a comparison here)
+        sa, da = W[_DB_SEAT * B + k], W[_DB_TRAVEL * B + k]
+        peak = max(peak, abs(sa))
+        lo = min(lo, da)
+        hi = max(hi, da)
+    acc[0] += s0
+    acc[1] += s1
+    acc[2] += s2
+    acc[3], acc[4], acc[5] = peak, lo, hi
+
+
+@njit(inline='always')
+def _deliver_block(W, c0, m, wide, ib, p, linear, Y, U, S, acc, emit_last, x_out, tmp,
+                   keep_y, series, keep_s):
+    """
+    Deliver the ``m`` samples of :func:`_dense_block` from ``c0`` on, as :func:`_emit` does.
+
+    First redoes the series of the ``wide`` slots beyond π/4 with :func:`seat_series`.
+    """
+    B = DENSE_BLOCK
+    if wide > 0:
+        for k in range(m):
+            if max(abs(W[6 * B + k]), abs(W[8 * B + k])) > POLY_RANGE:
+                for j in range(NX):
+                    tmp[j] = W[j * B + k]
+                sa, fa, da = seat_series(tmp, U[c0 + k], p, linear)
+                W[_DB_SEAT * B + k] = sa
+                W[_DB_FLOOR * B + k] = fa
+                W[_DB_TRAVEL * B + k] = da
+    if keep_y:
+        for k in range(m):
+            for j in range(NX):
+                Y[c0 + k, j] = W[j * B + k]
+    last = c0 + m - 1 == ib  # (ib, the segment's last sample, can only be a block's last)
+    if last:
+        for j in range(NX):
+            x_out[j] = W[j * B + m - 1]
+    if series:
+        if keep_s:
+            for k in range(m):
+                S[0, c0 + k] = W[_DB_SEAT * B + k]
+                S[1, c0 + k] = W[_DB_FLOOR * B + k]
+                S[2, c0 + k] = W[_DB_TRAVEL * B + k]
+        _block_sums(W, m - 1 if last and not emit_last else m, acc)
+
+
 @njit
 def adaptive_into(x0, u, p, linear, t0, t_end, t_eval, ia, ib, rtol, atol, h0, max_steps, ws,
                   Y, U, S, acc, emit_last, x_out):
@@ -870,23 +1081,15 @@ def adaptive_into(x0, u, p, linear, t0, t_end, t_eval, ia, ib, rtol, atol, h0, m
         for k in range(3):
             for j in range(n):
                 Q[k, j] = RP[0, k] * Z[0, j] + RP[1, k] * Z[1, j] + RP[2, k] * Z[2, j]
-        while ie <= ib and t_eval[ie] <= tn:
-            s = (t_eval[ie] - t) / h
-            for j in range(n):
-                tmp[j] = x[j] + s * (Q[0, j] + s * (Q[1, j] + s * Q[2, j]))
-            if keep_y:
-                for j in range(n):
-                    Y[ie, j] = tmp[j]
-            if ie == ib:
-                for j in range(n):
-                    x_out[j] = tmp[j]
-            if series:
-                sa, fa, da = seat_series(tmp, U[ie], p, linear)
-                if keep_s:
-                    S[0, ie], S[1, ie], S[2, ie] = sa, fa, da
-                if ie < ib or emit_last:
-                    _accumulate(acc, sa, fa, da)
-            ie += 1
+        ke = ie
+        while ke <= ib and t_eval[ke] <= tn:
+            ke += 1
+        for c0 in range(ie, ke, DENSE_BLOCK):
+            m = min(DENSE_BLOCK, ke - c0)
+            wide = _dense_block(x, Q, t, h, t_eval, c0, m, p, linear, U, series, ws[22])
+            _deliver_block(ws[22], c0, m, wide, ib, p, linear, Y, U, S, acc, emit_last, x_out,
+                           tmp, keep_y, series, keep_s)
+        ie = ke
         fac = 10.0 if en == 0.0 else min(10.0, safety * _predict_factor(h, h_old, en, err_old))
         finite = True
         for j in range(n):
