@@ -31,11 +31,25 @@ if os.environ.get('TRUCKSEAT_NO_JIT', '') not in ('1', 'true', 'yes'):
         numba = None
 
 
-def njit(*args, **kwargs):
-    """Compile with numba (``cache=True, nogil=True``) when it is available."""
+#: Whether numba can compile a function without its reference counting (``_nrt=False``).
+NO_NRT = JIT_ENABLED and hasattr(numba.core.options.DefaultOptions, '_nrt')
+
+
+def njit(*args, nrt=True, **kwargs):
+    """
+    Compile with numba (``cache=True, nogil=True``) when it is available.
+
+    ``nrt=False`` compiles without numba's reference counting (its ``_nrt`` option, where
+    this numba has it): for kernels that allocate nothing and only borrow the arrays they are
+    given. Every array view or tuple member such a kernel takes inside its loops otherwise
+    costs an atomic increment/decrement pair that numba cannot always prune (measured: 25 % of
+    the adaptive batch's time, 28 % of the fixed tick's).
+    """
     if JIT_ENABLED:
         kwargs.setdefault('cache', True)
         kwargs.setdefault('nogil', True)
+        if not nrt and NO_NRT:
+            kwargs['_nrt'] = False
         return numba.njit(*args, **kwargs)
     if args and callable(args[0]):
         return args[0]

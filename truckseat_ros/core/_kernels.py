@@ -506,25 +506,32 @@ def reduced_solve_into(lu, piv, mu, AB, r, out, w):
     ``(μ² I - μ B - A) y_q = r_v + μ r_q - B r_q``. ``w`` (3, 5) of the dtype of ``r``: two
     scratch rows and the pivot reciprocals; ``out`` must not be ``r``.
     """
-    b, y, inv = w[0], w[1], w[2]
+    # (rows of w indexed, not taken as views: a view made inside a loop costs an atomic
+    # reference count pair that numba cannot always prune)
     for j in range(NQ):
         acc = r[2 * j + 1] + mu * r[2 * j]
         for k in range(NQ):
             acc -= AB[1, j, k] * r[2 * k]
-        b[j] = acc
+        w[0, j] = acc
     for i in range(NQ):
-        acc = b[piv[i]]
+        acc = w[0, piv[i]]
         for j in range(i):
-            acc -= lu[i, j] * y[j]
-        y[i] = acc
+            acc -= lu[i, j] * w[1, j]
+        w[1, i] = acc
     for i in range(NQ - 1, -1, -1):
-        acc = y[i]
+        acc = w[1, i]
         for j in range(i + 1, NQ):
-            acc -= lu[i, j] * y[j]
-        y[i] = acc * inv[i]
+            acc -= lu[i, j] * w[1, j]
+        w[1, i] = acc * w[2, i]
     for j in range(NQ):
-        out[2 * j] = y[j]
-        out[2 * j + 1] = mu * y[j] - r[2 * j]
+        out[2 * j] = w[1, j]
+        out[2 * j + 1] = mu * w[1, j] - r[2 * j]
+
+
+@njit(inline='always')
+def _pivot_size(z):
+    """``|Re z| + |Im z|``, the pivot size of LAPACK's ``izamax`` (``|z|`` for a real)."""
+    return abs(z.real) + abs(z.imag)
 
 
 @njit(inline='always')
@@ -535,10 +542,10 @@ def lu_factor_into(lu, piv):
         piv[i] = i
     for k in range(n):
         best = k
-        big = abs(lu[k, k])
+        big = _pivot_size(lu[k, k])
         for i in range(k + 1, n):
-            if abs(lu[i, k]) > big:
-                big = abs(lu[i, k])
+            if _pivot_size(lu[i, k]) > big:
+                big = _pivot_size(lu[i, k])
                 best = i
         if best != k:
             for j in range(n):
@@ -608,30 +615,42 @@ def radau_solve_into(x, u, p, linear, h, Z0, rtol, atol, tol, max_iter, ws):
     :func:`radau_newton_into`. Returns ``(converged, iterations)``; the increments are
     ``ws[14]`` (3, n). Allocates nothing.
     """
-    jacobian_blocks_into(x, u, p, linear, ws[0], ws[15], ws[16])
+    AB, lur, pr, luc, pc, W, F, fr, fc, ys, dr, dc, scale, fi, Z, wr, wc = newton_arrays(ws)
+    jacobian_blocks_into(x, u, p, linear, AB, ws[15], ws[16])
     converged, iters, _ = radau_newton_into(x, u, p, linear, h, Z0, rtol, atol, tol,
-                                            max_iter, ws)
+                                            max_iter, AB, lur, pr, luc, pc, W, F, fr, fc, ys,
+                                            dr, dc, scale, fi, Z, wr, wc)
     return converged, iters
 
 
 @njit(inline='always')
-def radau_newton_into(x, u, p, linear, h, Z0, rtol, atol, tol, max_iter, ws):
+def newton_arrays(ws):
+    """Return the :func:`workspace` members :func:`radau_newton_into` takes, in its order."""
+    return (ws[0], ws[1], ws[2], ws[3], ws[4], ws[5], ws[6], ws[7], ws[8], ws[9], ws[10],
+            ws[11], ws[12], ws[13], ws[14], ws[20], ws[21])
+
+
+@njit(inline='always')
+def radau_newton_into(x, u, p, linear, h, Z0, rtol, atol, tol, max_iter, AB, lur, pr, luc, pc,
+                      W, F, fr, fc, ys, dr, dc, scale, fi, Z, wr, wc):
     """
-    Simplified Newton for one Radau IIA step of ``h`` from ``x``, Jacobian blocks in ``ws[0]``.
+    Simplified Newton for one Radau IIA step of ``h`` from ``x``, Jacobian blocks in ``AB``.
 
     Factors ``μ_r/h I - J`` and ``μ_c/h I - J`` through their 5 x 5 Schur complements
     (:func:`reduced_factor_into`), then iterates from ``Z0`` until the estimated error
     ``rate/(1-rate) ||ΔW/scale||``, ``scale = atol + rtol |x|``, falls below ``tol``.
-    Returns ``(converged, iterations, rate)``; the increments are ``ws[14]`` (3, n) and the
-    real reduced factors ``ws[1], ws[2]`` (they serve the adaptive error estimate,
-    :func:`reduced_solve_into`). Allocates nothing.
+    Returns ``(converged, iterations, rate)``; the increments are ``Z`` (3, n) and the
+    real reduced factors ``lur, pr`` (they serve the adaptive error estimate,
+    :func:`reduced_solve_into`). The scratch arrays are the :func:`workspace` members 0-14,
+    20 and 21, unpacked by the caller outside its loop (:func:`newton_arrays`): a tuple
+    member taken inside a loop costs an atomic reference-count pair numba cannot always prune.
+    Allocates nothing.
     """
-    AB, lur, pr, luc, pc, W, F, fr, fc, ys, dr, dc, scale, fi, Z = ws[:15]
     n = x.shape[0]
     mu_r = MU_REAL / h
     mu_c = complex(MU_CRE, MU_CIM) / h
-    reduced_factor_into(AB, mu_r, lur, pr, ws[20])
-    reduced_factor_into(AB, mu_c, luc, pc, ws[21])
+    reduced_factor_into(AB, mu_r, lur, pr, wr)
+    reduced_factor_into(AB, mu_c, luc, pc, wc)
     for i in range(n):
         scale[i] = atol + rtol * abs(x[i])
     for i in range(3):
@@ -662,8 +681,8 @@ def radau_newton_into(x, u, p, linear, h, Z0, rtol, atol, tol, max_iter, ws):
             fc[j] = (complex(RTI[1, 0] * F[0, j] + RTI[1, 1] * F[1, j] + RTI[1, 2] * F[2, j],
                              RTI[2, 0] * F[0, j] + RTI[2, 1] * F[1, j] + RTI[2, 2] * F[2, j])
                      - mu_c * complex(W[1, j], W[2, j]))
-        reduced_solve_into(lur, pr, mu_r, AB, fr, dr, ws[20])
-        reduced_solve_into(luc, pc, mu_c, AB, fc, dc, ws[21])
+        reduced_solve_into(lur, pr, mu_r, AB, fr, dr, wr)
+        reduced_solve_into(luc, pc, mu_c, AB, fc, dc, wc)
         nrm = 0.0
         for j in range(n):
             a = dr[j] / scale[j]
@@ -701,7 +720,7 @@ def radau_solve(x, u, p, linear, h, Z0, rtol, atol, tol, max_iter):
     return converged, iters, ws[14].copy(), ws[1].copy(), ws[2].copy()
 
 
-@njit
+@njit(nrt=False)
 def fixed_step_into(x, u, p, linear, h, rtol, atol, max_iter, max_halvings, ws, y):
     """
     Advance one tick ``h`` [s] from ``x`` into ``y`` with three-stage Radau IIA.
@@ -977,7 +996,7 @@ def _deliver_block(W, c0, m, wide, ib, p, linear, Y, U, S, acc, emit_last, x_out
         _block_sums(W, m - 1 if last and not emit_last else m, acc)
 
 
-@njit
+@njit(nrt=False)
 def adaptive_into(x0, u, p, linear, t0, t_end, t_eval, ia, ib, rtol, atol, h0, max_steps, ws,
                   Y, U, S, acc, emit_last, x_out):
     """
@@ -991,7 +1010,8 @@ def adaptive_into(x0, u, p, linear, t0, t_end, t_eval, ia, ib, rtol, atol, h0, m
     ``(status, n_steps, n_rejected, n_rhs, h_last)`` as :func:`adaptive_run`.
     """
     n = x0.shape[0]
-    AB, lur, pr, Z = ws[0], ws[1], ws[2], ws[14]
+    AB, lur, pr, luc, pc, Wn, F, fr, fc, ys, dr, dc, scale, fi, Z, wr, wc = newton_arrays(ws)
+    GH, jw, W = ws[15], ws[16], ws[22]
     aw = ws[18]
     x, xn, f0, ze, err, sc, tmp = aw[0], aw[1], aw[2], aw[3], aw[4], aw[5], aw[6]
     Zg, Q = ws[19][0], ws[19][1]
@@ -1033,11 +1053,12 @@ def adaptive_into(x0, u, p, linear, t0, t_end, t_eval, ia, ib, rtol, atol, h0, m
         if not have_guess:
             Zg[:, :] = 0.0
         if need_jac:  # (one call site: the helpers are compiled inline)
-            jacobian_blocks_into(x, u, p, linear, AB, ws[15], ws[16])
+            jacobian_blocks_into(x, u, p, linear, AB, GH, jw)
             jac_current = True
             need_jac = False
         ok, iters, rate = radau_newton_into(x, u, p, linear, h, Zg, rtol, atol, newton_tol, 7,
-                                            ws)
+                                            AB, lur, pr, luc, pc, Wn, F, fr, fc, ys, dr, dc,
+                                            scale, fi, Z, wr, wc)
         n_rhs += 3 * iters
         if not ok and not jac_current:
             need_jac = True
@@ -1053,7 +1074,7 @@ def adaptive_into(x0, u, p, linear, t0, t_end, t_eval, ia, ib, rtol, atol, h0, m
             a, b = abs(x[j]), abs(xn[j])
             sc[j] = atol + rtol * (a if a >= b else b)
         mu_r = MU_REAL / h
-        reduced_solve_into(lur, pr, mu_r, AB, ze, err, ws[20])
+        reduced_solve_into(lur, pr, mu_r, AB, ze, err, wr)
         en = _rms_norm(err, sc)
         if en > 1.0:
             # Hairer's refinement of the estimate after a rejection.
@@ -1062,7 +1083,7 @@ def adaptive_into(x0, u, p, linear, t0, t_end, t_eval, ia, ib, rtol, atol, h0, m
             rhs_into(tmp, u, p, linear, err)
             for j in range(n):
                 tmp[j] = ze[j] - f0[j] + err[j]
-            reduced_solve_into(lur, pr, mu_r, AB, tmp, err, ws[20])
+            reduced_solve_into(lur, pr, mu_r, AB, tmp, err, wr)
             n_rhs += 1
             en = _rms_norm(err, sc)
         safety = 0.9 * 15.0 / (14.0 + iters)
@@ -1086,8 +1107,8 @@ def adaptive_into(x0, u, p, linear, t0, t_end, t_eval, ia, ib, rtol, atol, h0, m
             ke += 1
         for c0 in range(ie, ke, DENSE_BLOCK):
             m = min(DENSE_BLOCK, ke - c0)
-            wide = _dense_block(x, Q, t, h, t_eval, c0, m, p, linear, U, series, ws[22])
-            _deliver_block(ws[22], c0, m, wide, ib, p, linear, Y, U, S, acc, emit_last, x_out,
+            wide = _dense_block(x, Q, t, h, t_eval, c0, m, p, linear, U, series, W)
+            _deliver_block(W, c0, m, wide, ib, p, linear, Y, U, S, acc, emit_last, x_out,
                            tmp, keep_y, series, keep_s)
         ie = ke
         fac = 10.0 if en == 0.0 else min(10.0, safety * _predict_factor(h, h_old, en, err_old))
@@ -1212,50 +1233,56 @@ def batch_fixed(P, X0, linear, tables, h, rtol, atol, max_iter, max_halvings, lo
     y = np.empty(n)
     no_s = np.empty((3, 0))
     for i in range(lo, hi):
-        p = P[i]
-        U = tables[i if tables.shape[0] > 1 else 0]
-        x0 = X0[i if X0.shape[0] > 1 else 0]
-        keep_x = Xout.shape[0] > 0
         S = Sout[i] if Sout.shape[0] > 0 else no_s
-        acc = sums[i]
-        m = U.shape[0]
-        for j in range(n):
-            x[j] = x0[j]
-        failed = 0
-        newton = 0
-        splits = 0
-        done = 0
-        for k in range(m):
-            if keep_x:
-                for j in range(n):
-                    Xout[i, k, j] = x[j]
-            s, f, d = seat_series(x, U[k], p, linear)
-            if S.shape[1] > 0:
-                S[0, k], S[1, k], S[2, k] = s, f, d
-            _accumulate(acc, s, f, d)
-            if k == m - 1:
-                break
-            ok, iters, sub = fixed_step_into(x, U[k], p, linear, h, rtol, atol, max_iter,
-                                             max_halvings, ws, y)
-            newton += iters
-            if not ok:
-                failed = 1
-                if keep_x:
-                    for r in range(k + 1, m):
-                        for j in range(n):
-                            Xout[i, r, j] = x[j]
-                break
-            done += 1
-            if sub > 1:
-                splits += 1
+        _fixed_design(i, P[i], X0[i if X0.shape[0] > 1 else 0],
+                      tables[i if tables.shape[0] > 1 else 0], linear, h, rtol, atol, max_iter,
+                      max_halvings, Xout, S, sums[i], xend, info, ws, x, y)
+
+
+@njit(nrt=False)
+def _fixed_design(i, p, x0, U, linear, h, rtol, atol, max_iter, max_halvings, Xout, S, acc,
+                  xend, info, ws, x, y):
+    """Design ``i`` of :func:`batch_fixed` (arrays borrowed: no reference counting)."""
+    n = x0.shape[0]
+    keep_x = Xout.shape[0] > 0
+    m = U.shape[0]
+    for j in range(n):
+        x[j] = x0[j]
+    failed = 0
+    newton = 0
+    splits = 0
+    done = 0
+    for k in range(m):
+        if keep_x:
             for j in range(n):
-                x[j] = y[j]
+                Xout[i, k, j] = x[j]
+        s, f, d = seat_series(x, U[k], p, linear)
+        if S.shape[1] > 0:
+            S[0, k], S[1, k], S[2, k] = s, f, d
+        _accumulate(acc, s, f, d)
+        if k == m - 1:
+            break
+        ok, iters, sub = fixed_step_into(x, U[k], p, linear, h, rtol, atol, max_iter,
+                                         max_halvings, ws, y)
+        newton += iters
+        if not ok:
+            failed = 1
+            if keep_x:
+                for r in range(k + 1, m):
+                    for j in range(n):
+                        Xout[i, r, j] = x[j]
+            break
+        done += 1
+        if sub > 1:
+            splits += 1
         for j in range(n):
-            xend[i, j] = x[j]
-        info[i, 0] = failed
-        info[i, 1] = done
-        info[i, 2] = newton
-        info[i, 3] = splits
+            x[j] = y[j]
+    for j in range(n):
+        xend[i, j] = x[j]
+    info[i, 0] = failed
+    info[i, 1] = done
+    info[i, 2] = newton
+    info[i, 3] = splits
 
 
 @njit
@@ -1305,11 +1332,16 @@ def output_series(X, U, p, linear):
 @njit
 def rhs_series(X, U, p, linear):
     """:func:`rhs` for every row of ``X`` (N, 10) with inputs ``U`` (N, 9)."""
-    n = X.shape[0]
-    out = np.empty((n, NX))
-    for i in range(n):
-        rhs_into(X[i], U[i], p, linear, out[i])  # no temporary per row
+    out = np.empty((X.shape[0], NX))
+    _rhs_rows(X, U, p, linear, out)
     return out
+
+
+@njit(nrt=False)
+def _rhs_rows(X, U, p, linear, out):
+    """:func:`rhs_into` of every row into ``out`` (row views borrowed: no reference counts)."""
+    for i in range(X.shape[0]):
+        rhs_into(X[i], U[i], p, linear, out[i])
 
 
 @njit
