@@ -209,3 +209,13 @@ def test_the_pure_python_path_still_works():
                          text=True, timeout=600)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == 'ok'
+
+
+def test_the_allocation_free_kernels_compile_without_reference_counting():
+    # their speed depends on it (docs/scale.md: a quarter of the batch's time was atomic
+    # reference counts); they must not allocate, which numba then refuses at compile time
+    from truckseat_ros.core import _jit
+    if not (K.JIT_ENABLED and _jit.NO_NRT):
+        pytest.skip('numba without the _nrt option (or no numba): reference counting kept')
+    for kernel in (K.adaptive_into, K.fixed_step_into, K._fixed_design, K._rhs_rows):
+        assert kernel.targetoptions['_nrt'] is False, kernel.__name__
