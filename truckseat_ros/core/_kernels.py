@@ -866,7 +866,8 @@ def new_figure_sums():
 
 #: Samples per block of the dense output (:func:`_dense_block`), a compile-time trip count.
 DENSE_BLOCK = 32
-# rows of the dense-output block buffer (ws[22], (15 * DENSE_BLOCK,)): states 0-9, then
+# Rows of the dense-output block buffer (ws[22], 15 * DENSE_BLOCK floats): 0-9 the states,
+# then the step fraction, the actuator force, seat acceleration, floor acceleration, travel.
 _DB_S, _DB_UF, _DB_SEAT, _DB_FLOOR, _DB_TRAVEL = 10, 11, 12, 13, 14
 
 
