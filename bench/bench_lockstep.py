@@ -15,7 +15,8 @@
 """
 Lockstep figure: a 10 s closed loop through ROS topics, as fast as possible.
 
-Run: ``.venv/bin/python bench/bench_lockstep.py [--duration 10] [--repeats 3]``.
+Run: ``.venv/bin/python bench/bench_lockstep.py [--duration 10] [--repeats 3]
+[--vehicle tractor_semitrailer --law vehicle_wk_lqr]``.
 
 Prints, in one run (its own ROS_DOMAIN_ID, discovery on localhost):
 
@@ -23,17 +24,18 @@ Prints, in one run (its own ROS_DOMAIN_ID, discovery on localhost):
    1000 times, both sides on rclpy's SingleThreadedExecutor), the floor of any two-process
    lockstep period;
 2. ``truckseat-sim`` with ``lockstep:=true real_time_factor:=0.0 duration:=10`` on a class C
-   road and ``truckseat-seat-controller`` (skyhook) in its own process: wall time of the loop
-   (from the controller match to the end, read from the simulator's log stamps) and the
-   real-time factor achieved;
-3. the same two nodes in one process spun by one executor (as ``truckseat-bringup`` does).
+   road and ``truckseat-seat-controller`` (skyhook, or ``--law``) in its own process: wall
+   time of the loop (from the controller match to the end, read from the simulator's log
+   stamps, less the fixed ``LOCKSTEP_SETTLE_S`` start-up wait) and the real-time factor;
+3. the same two nodes in one process spun by one SingleThreadedExecutor.
 
 The load average is printed with the figures: timings on a shared machine are noisy.
-Executor: the executables' own, rclpy's SingleThreadedExecutor. ``rclpy.experimental.
-EventsExecutor`` (rclpy 9.1.2 here) was tried for the round trip and not used: spun in a
+Executors: the executables' own, rclpy's ``EventsExecutor`` on their main thread (rclpy 9.1.2
+here; its wait loop is compiled, so a command is delivered without a wait set rebuilt in
+Python); the bare round trip is the baseline a user would write, the SingleThreadedExecutor
+on both sides. The EventsExecutor was tried for that round trip and not used there: spun in a
 background thread while the main thread published and blocked on an Event, it kept a core
-busy, delivered no message within 2 s and ignored SIGTERM (``truckseat-bringup`` spins it on
-its main thread: ``docs/bringup.md``).
+busy, delivered no message within 2 s and ignored SIGTERM.
 """
 
 from __future__ import annotations
@@ -110,18 +112,22 @@ def _stamp(line: str) -> float:
     return float(re.search(r'\[(\d+\.\d+)\]', line).group(1))
 
 
-def two_processes(duration: float) -> tuple[float, int, float]:
+def two_processes(duration: float, vehicle: str = 'paper_axle',
+                  law: str = 'skyhook') -> tuple[float, int, float]:
     """Wall time [s] of the lockstep loop, sim and controller in two processes, and timeouts."""
+    from truckseat_ros.ros.sim_node import LOCKSTEP_SETTLE_S
+
     exe = os.path.dirname(sys.executable)
     sim_cmd = [shutil.which('truckseat-sim', path=exe) or 'truckseat-sim', '--ros-args',
                '-p', 'lockstep:=true', '-p', 'real_time_factor:=0.0', '-p',
                f'duration:={duration}', '-p', 'road_class:=C', '-p', 'road_seed:=1',
-               '-p', 'lockstep_timeout:=10.0', '-p', 'lock_memory:=false']
+               '-p', 'lockstep_timeout:=10.0', '-p', 'lock_memory:=false',
+               '-p', f'vehicle:={vehicle}']
     sim = subprocess.Popen(sim_cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                            text=True)
     ctrl = subprocess.Popen([shutil.which('truckseat-seat-controller', path=exe)
-                             or 'truckseat-seat-controller'], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+                             or 'truckseat-seat-controller', '--ros-args', '-p', f'law:={law}'],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         out, _ = sim.communicate(timeout=600)
     finally:
@@ -133,10 +139,11 @@ def two_processes(duration: float) -> tuple[float, int, float]:
     timeouts = sum('lockstep: no seat/force_cmd' in x for x in lines)
     wait = next(float(re.search(r'waited ([0-9.]+) ms', x).group(1)) for x in lines
                 if 'periods waited' in x)
-    return end - start, timeouts, wait * 1e-3
+    return end - start - LOCKSTEP_SETTLE_S, timeouts, wait * 1e-3
 
 
-def one_process(duration: float, lockstep: bool = True) -> tuple[float, int, float]:
+def one_process(duration: float, lockstep: bool = True, vehicle: str = 'paper_axle',
+                law: str = 'skyhook') -> tuple[float, int, float]:
     """
     Wall time [s] of the lockstep loop, both nodes in this process and one executor.
 
@@ -147,10 +154,11 @@ def one_process(duration: float, lockstep: bool = True) -> tuple[float, int, flo
     from truckseat_ros.ros.sim_node import SimNode
 
     values = {'lockstep': lockstep, 'real_time_factor': 0.0, 'duration': duration,
-              'road_class': 'C', 'road_seed': 1, 'lockstep_timeout': 10.0}
+              'road_class': 'C', 'road_seed': 1, 'lockstep_timeout': 10.0, 'vehicle': vehicle}
     sim = SimNode(autostart=False,
                   parameter_overrides=[Parameter(k, value=v) for k, v in values.items()])
-    ctrl = SeatControllerNode() if lockstep else None
+    ctrl = SeatControllerNode(parameter_overrides=[Parameter('law', value=law)]) \
+        if lockstep else None
     import rclpy
 
     ex = rclpy.executors.SingleThreadedExecutor()
@@ -179,7 +187,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     ap.add_argument('--duration', type=float, default=10.0)
     ap.add_argument('--repeats', type=int, default=3)
+    ap.add_argument('--vehicle', default='paper_axle', help="the simulator's vehicle")
+    ap.add_argument('--law', default='skyhook', help="the seat controller's law")
     args = ap.parse_args()
+    case = {'vehicle': args.vehicle, 'law': args.law}
     os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     import rclpy
@@ -191,11 +202,11 @@ def main() -> None:
         rt = round_trip()
         print(f'bare rclpy round trip, two processes: {rt * 1e3:.3f} ms '
               f'({rt / 0.01 * 100:.1f} % of the 10 ms period)', flush=True)
-        wall, _, _ = one_process(args.duration, lockstep=False)
+        wall, _, _ = one_process(args.duration, lockstep=False, vehicle=args.vehicle)
         print(f'simulator alone (no lockstep, no controller), {args.duration:g} s: '
               f'{wall:.3f} s wall, {wall / args.duration * 10:.3f} ms a period', flush=True)
         for _ in range(args.repeats):
-            wall, to, wait = one_process(args.duration)
+            wall, to, wait = one_process(args.duration, **case)
             print(f'one process (one SingleThreadedExecutor), {args.duration:g} s loop: '
                   f'{wall:.3f} s wall, {args.duration / wall:.1f}x real time, '
                   f'{wall / args.duration * 10:.3f} ms a period (of which {wait * 1e3:.3f} ms '
@@ -203,7 +214,7 @@ def main() -> None:
     finally:
         rclpy.shutdown()
     for _ in range(args.repeats):
-        wall, to, wait = two_processes(args.duration)
+        wall, to, wait = two_processes(args.duration, **case)
         print(f'two processes (truckseat-sim + truckseat-seat-controller), {args.duration:g} s '
               f'loop: {wall:.3f} s wall, {args.duration / wall:.1f}x real time, '
               f'{wall / args.duration * 10:.3f} ms a period (of which {wait * 1e3:.3f} ms '

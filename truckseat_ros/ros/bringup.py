@@ -41,10 +41,12 @@ from rclpy.utilities import remove_ros_args
 
 from .common import (
     check_parameter_names,
+    make_executor,
     parameter_rules,
     ros_main,
     rule_arguments,
     rule_node,
+    SIGNAL_POLL_S,
     StartRefused,
     StopSignals,
 )
@@ -66,8 +68,6 @@ DRAIN_MAX_S = 5.0
 MATCH_TIMEOUT_S = 10.0
 #: Executors ``--executor`` accepts (both single-threaded; see the module docstring).
 EXECUTORS = ('events', 'single')
-#: Longest time a SIGINT/SIGTERM waits for its handler while the executor sleeps [s].
-SIGNAL_POLL_S = 0.1
 
 
 class StartError(RuntimeError):
@@ -190,22 +190,6 @@ def unknown_node_rules(argv: Sequence[str], names: Sequence[str]) -> list[str]:
         if '*' not in node and node.rsplit('/', 1)[-1] not in wanted:
             msgs.append(f'{path}: section {node!r}')
     return msgs
-
-
-def make_executor(kind: str):
-    """
-    Return ``(executor, kind)``: an EventsExecutor for ``'events'`` if rclpy has one.
-
-    Otherwise, and for ``'single'``, a SingleThreadedExecutor (``kind`` says which).
-    """
-    if kind == 'events':
-        try:
-            from rclpy.experimental import EventsExecutor
-        except ImportError:
-            kind = 'single'
-        else:
-            return EventsExecutor(), kind
-    return SingleThreadedExecutor(), kind
 
 
 class Bringup:

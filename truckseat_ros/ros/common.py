@@ -321,6 +321,27 @@ def _nothing() -> None:
     pass
 
 
+#: Longest time a spin_once sleeps [s]: rclpy 9.1.2's EventsExecutor ``wake`` does not end a
+#: spin_once already waiting, so a SIGINT/SIGTERM or the simulator's end waits at most this.
+SIGNAL_POLL_S = 0.1
+
+
+def make_executor(kind: str):
+    """
+    Return ``(executor, kind)``: an EventsExecutor for ``'events'`` if rclpy has one.
+
+    Otherwise, and for ``'single'``, a SingleThreadedExecutor (``kind`` says which).
+    """
+    if kind == 'events':
+        try:
+            from rclpy.experimental import EventsExecutor
+        except ImportError:
+            kind = 'single'
+        else:
+            return EventsExecutor(), kind
+    return SingleThreadedExecutor(), kind
+
+
 def executor_wake(executor) -> Callable[[], None]:
     """
     Return a callable that makes ``executor.spin_once`` return, from any thread.
@@ -438,7 +459,7 @@ def ros_main(argv: Sequence[str], body: Callable[[StopSignals, list[str]], int],
 
 
 def run_node(make: Callable, name: str, errors: tuple = (ValueError,), args=None,
-             error_code: int = 2, check_names: bool = True) -> int:
+             error_code: int = 2, check_names: bool = True, executor: str = 'events') -> int:
     """
     Create a node with ``make(cli_args=...)`` and spin it until a signal, shutdown or ``done``.
 
@@ -448,7 +469,8 @@ def run_node(make: Callable, name: str, errors: tuple = (ValueError,), args=None
     ``errors`` raised (printed). ``cli_args``: :func:`rule_arguments` of the command line.
     ``check_names``: refuse unknown parameter names (:func:`check_parameter_names`). A node
     with a ``done`` attribute stops when it is true; one with a ``close()`` is closed before it
-    is destroyed.
+    is destroyed. ``executor``: :func:`make_executor`'s kind (``'single'`` for a node whose
+    callbacks take message info, which the EventsExecutor does not deliver).
     """
     from ..core.paths import OutputExistsError
 
@@ -458,11 +480,11 @@ def run_node(make: Callable, name: str, errors: tuple = (ValueError,), args=None
             node = make(cli_args=rule_arguments(argv))
             if check_names:
                 check_parameter_names(argv, [node])
-            executor = SingleThreadedExecutor()
-            executor.add_node(node)
-            stop.add_wake(executor_wake(executor))
+            ex, _ = make_executor(executor)
+            ex.add_node(node)
+            stop.add_wake(executor_wake(ex))
             while not stop.is_set() and rclpy.ok() and not getattr(node, 'done', False):
-                executor.spin_once(timeout_sec=5.0)
+                ex.spin_once(timeout_sec=SIGNAL_POLL_S)
         except errors as e:
             print(f'{name}: {e}', file=sys.stderr)
             return 2 if isinstance(e, (ValueError, OutputExistsError)) else error_code

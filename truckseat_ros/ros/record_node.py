@@ -532,7 +532,8 @@ def main(args: Sequence[str] | None = None) -> int:
     # nodes' (an existing output: OutputExistsError, exit 2)
     return run_node(lambda cli_args: RecordNode(
         parameter_overrides=_parse_cli(remove_ros_args(argv)[1:]), cli_args=cli_args),
-        'truckseat-record', (FileExistsError, ValueError, OSError), argv, 1, check_names=False)
+        'truckseat-record', (FileExistsError, ValueError, OSError), argv, 1, check_names=False,
+        executor='single')
 
 
 if __name__ == '__main__':

@@ -43,7 +43,7 @@ from rcl_interfaces.msg import (
     SetParametersResult,
 )
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile
@@ -58,8 +58,10 @@ from .common import (
     check_parameter_names,
     declare_table,
     executor_wake,
+    make_executor,
     ros_main,
     rule_arguments,
+    SIGNAL_POLL_S,
     StartRefused,
     StopSignals,
 )
@@ -1085,7 +1087,12 @@ def _run_main(stop: StopSignals, argv: list[str]) -> int:
     node = None
     code = 0
     try:
-        node = SimNode(autostart=False, cli_args=rule_arguments(argv))
+        # rclpy's EventsExecutor where it has one (its wait loop is compiled: the command of a
+        # lockstep period is delivered without rebuilding a wait set in Python); it takes no
+        # guard conditions, so the end of the run wakes it directly
+        executor, kind = make_executor('events')
+        node = SimNode(autostart=False, cli_args=rule_arguments(argv),
+                       on_done=executor.wake if kind == 'events' else None)
         check_parameter_names(argv, [node])
         # Everything allocated so far (modules, messages, kernels) is long-lived: move it out
         # of the collector's reach so that a full collection, which holds the GIL, scans only
@@ -1104,14 +1111,13 @@ def _run_main(stop: StopSignals, argv: list[str]) -> int:
             moved = keep_threads_off(cpu, {node._thread.native_id})
             if moved:
                 node.get_logger().info(f'{moved} other threads kept off CPU {cpu}')
-        executor = SingleThreadedExecutor()
         executor.add_node(node)
         stop.add_wake(executor_wake(executor))
         while rclpy.ok() and not node.done and not stop.is_set():
-            # the executor thread sleeps until a callback is due (or the node is done: the
-            # simulation thread triggers its guard condition; or a signal), so it rarely
-            # competes for the GIL
-            executor.spin_once(timeout_sec=5.0)
+            # the executor thread sleeps until a callback is due, the node is done (the
+            # simulation thread wakes it) or a signal arrives (SIGNAL_POLL_S at most), so it
+            # rarely competes for the GIL
+            executor.spin_once(timeout_sec=SIGNAL_POLL_S)
     except (ExternalShutdownException, StartRefused):
         raise  # ros_main: a clean stop (0), a refused start (2)
     except Exception as e:  # noqa: BLE001 - report and exit non-zero
