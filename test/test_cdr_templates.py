@@ -64,3 +64,67 @@ def test_template_refuses_fields_it_cannot_place():
         CdrTemplate(m, [('position[x]', 'd')])
     with pytest.raises(IndexError):
         CdrTemplate(m, [('velocity[0]', 'd')])  # an empty array has no element to place
+
+
+def test_the_frame_packs_what_each_template_packs():
+    """CdrFrame: every message of a frame equals its own template's pack, bit for bit."""
+    from geometry_msgs.msg import WrenchStamped
+    from nav_msgs.msg import Odometry
+    from truckseat_ros.ros.cdr_templates import CdrFrame
+
+    rng = np.random.default_rng(3)
+    odom = [('header.stamp.sec', 'i'), ('header.stamp.nanosec', 'I'),
+            ('pose.pose.position.z', 'd'), ('twist.twist.angular.x', 'd')]
+    ts = {'j': CdrTemplate(JointState(name=['a', 'b', 'c'], position=[0.0] * 3),
+                           [('header.stamp.nanosec', 'I'), ('position[2]', 'd'),
+                            ('position[0]', 'd')]),
+          'w': CdrTemplate(WrenchStamped(), [('header.stamp.sec', 'i'), ('wrench.force.z', 'd'),
+                                             ('wrench.torque.x', 'd')]),
+          'o': CdrTemplate(Odometry(child_frame_id='cab'), odom)}
+    frame = CdrFrame(ts)
+    for _ in range(3):
+        d = rng.normal(size=frame.sizes['d']) * 1e3
+        ints = np.array([int(rng.integers(0, 2 ** 32)), int(rng.integers(-2 ** 31, 2 ** 31)),
+                         int(rng.integers(-2 ** 31, 2 ** 31)), int(rng.integers(0, 2 ** 32))])
+        got = frame.pack(d, ints)
+        assert list(got) == list(ts)
+        assert got['j'] == ts['j'].pack((int(ints[0]), d[0], d[1]))
+        assert got['w'] == ts['w'].pack((int(ints[1]), d[2], d[3]))
+        assert got['o'] == ts['o'].pack((int(ints[2]), int(ints[3]), d[4], d[5]))
+
+
+def test_the_trucks_messages_against_rotations():
+    """tractor_semitrailer: template bytes = filled messages; odometry = scipy's rotations."""
+    from scipy.spatial.transform import Rotation
+    from truckseat_ros.core.vehicle import load_vehicle
+
+    v = load_vehicle('tractor_semitrailer')
+    rng = np.random.default_rng(5)
+    x0 = rng.normal(size=len(v.state_names)) * 0.05
+    engine = SimEngine(None, 'nonlinear', 1_000_000, x0, vehicle=v, pan_axes=True)
+    ms = MessageSet(FRAMES, vehicle=v, pan_axes=True)
+    s = engine.advance(10)
+    road = {'u': s.u, 'distance': 12.5, 'speed': 25.0, 'floor_acc': float(s.floor_acc[-1]),
+            'pan_xy': (s.seat_acc_x[-1], s.seat_acc_y[-1])}
+    data = ms.serialize(s.stamp_ns, s.x, s.outputs, 10.0, **road)
+    ms.fill(s.stamp_ns, s.x, s.outputs, 10.0, **road)
+    assert set(data) >= {'joint_states', 'imu', 'floor_imu', 'road'} | set(
+        ms.BODY_ODOMS.values())
+    for attr, raw in data.items():
+        ref = getattr(ms, attr)
+        assert deserialize_message(raw, type(ref)) == ref, attr
+    x = dict(zip(v.state_names, s.x))
+    for key in ms.BODY_ODOMS.values():
+        body = key[:-len('_odom')]
+        m = deserialize_message(data[key], type(getattr(ms, key)))
+        roll, pitch = x.get(f'{body}_roll', 0.0), x.get(f'{body}_pitch', 0.0)
+        rd, pd, zd = (x.get(f'{body}_{q}_dot', 0.0) for q in ('roll', 'pitch', 'z'))
+        rot = Rotation.from_euler('xy', [roll, pitch])  # extrinsic: Ry(pitch) Rx(roll)
+        q = m.pose.pose.orientation
+        np.testing.assert_allclose([q.x, q.y, q.z, q.w], rot.as_quat(), atol=1e-15)
+        t = m.twist.twist
+        np.testing.assert_allclose([t.linear.x, t.linear.y, t.linear.z],
+                                   rot.inv().apply([0.0, 0.0, zd]), atol=1e-15)
+        omega = Rotation.from_euler('x', roll).inv().apply([0.0, pd, 0.0]) + [rd, 0.0, 0.0]
+        np.testing.assert_allclose([t.angular.x, t.angular.y, t.angular.z], omega, atol=1e-15)
+        assert m.pose.pose.position.z == x[f'{body}_z']

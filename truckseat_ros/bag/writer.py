@@ -199,6 +199,10 @@ class BagWriter:
             raise KeyError(f'write_batch: unknown channel id in {sorted({b[0] for b in batch})}')
         return self._submit(batch, notify) if batch else True
 
+    def wake(self) -> None:
+        """Wake the background thread now to write what is queued (any thread)."""
+        self._wake.set()
+
     def _submit(self, batch: list, notify: bool) -> bool:
         if self._closed or self._error is not None:
             self._check_open()

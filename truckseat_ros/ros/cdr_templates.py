@@ -30,12 +30,13 @@ different bytes and put process memory into recordings.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 import copy
 import operator
 import re
 import struct
 
+import numpy as np
 from rclpy.serialization import serialize_message
 
 from ..bag.cdr import trim_cdr
@@ -102,6 +103,8 @@ class CdrTemplate:
                 raise ValueError(f'{path}: could not locate the field in the CDR bytes')
             offsets.append(at)
         self._template = trim_cdr(bytes(base), type_name(type(msg)))
+        #: byte offset and kind of every changing field (order of ``fields``)
+        self.offsets, self.kinds = tuple(offsets), tuple(kinds)
         if any(off + struct.calcsize(_FORMATS[k]) > len(self._template)
                for off, k in zip(offsets, kinds)):
             raise ValueError('a changing field lies outside the canonical CDR bytes')
@@ -138,3 +141,75 @@ class CdrTemplate:
             else:
                 fmt.pack_into(buf, off, *get(values))
         return bytes(buf)
+
+
+class CdrFrame:
+    """
+    Serialize several fixed-layout messages at once: their templates side by side in one buffer.
+
+    Each :class:`CdrTemplate` is placed at a multiple of 8 bytes of one reused buffer, so that
+    the changing fields of every message are elements of a few numpy views of it (one per
+    kind and byte alignment: the float64 fields of canonical CDR share one). :meth:`pack`
+    writes all numbers with one fancy assignment per view and cuts the buffer into the
+    messages' bytes: what the templates' own :meth:`CdrTemplate.pack` gives, bit for bit.
+
+    Parameters
+    ----------
+    templates : mapping
+        Key -> :class:`CdrTemplate`; :meth:`pack` returns the same keys, in this order.
+
+    Examples
+    --------
+    >>> from geometry_msgs.msg import WrenchStamped
+    >>> t = CdrTemplate(WrenchStamped(), [('header.stamp.sec', 'i'), ('wrench.force.z', 'd')])
+    >>> f = CdrFrame({'a': t, 'b': t})
+    >>> out = f.pack(np.array([1.5, -2.0]), np.array([3, 4]))
+    >>> out['b'] == t.pack((4, -2.0))
+    True
+
+    """
+
+    _DTYPES = {'d': '<f8', 'i': '<i4', 'I': '<u4'}
+
+    def __init__(self, templates: Mapping[str, CdrTemplate]):
+        spans, places = [], {'d': [], 'i': [], 'I': []}
+        size = 0
+        for key, t in templates.items():
+            start = size
+            for off, kind in zip(t.offsets, t.kinds):
+                places[kind].append(start + off)
+            size = start + len(t._template)
+            spans.append((key, start, size))
+            size += -size % 8
+        self._buf = bytearray(size)
+        for _, start, end in spans:
+            self._buf[start:end] = templates[_]._template
+        self._mv = memoryview(self._buf)
+        self._spans = tuple(spans)
+        self.sizes = {'d': len(places['d']), 'i': len(places['i']) + len(places['I'])}
+        # ints: the 'i' and 'I' fields in field order, as pack's ``ints`` gives them
+        int_order = []
+        for t in templates.values():
+            int_order += [k for k in t.kinds if k != 'd']
+        self._groups = []
+        for kind, width in (('d', 8), ('i', 4), ('I', 4)):
+            at = np.array(places[kind], dtype=np.intp)
+            which = np.arange(at.size) if kind == 'd' else np.flatnonzero(
+                np.array([k == kind for k in int_order], dtype=bool))
+            for r in sorted(set((at % width).tolist())):
+                sel = at % width == r
+                view = np.ndarray(((size - r) // width,), dtype=self._DTYPES[kind],
+                                  buffer=self._buf, offset=r)
+                self._groups.append((kind, view, (at[sel] - r) // width, which[sel]))
+
+    def pack(self, doubles: np.ndarray, ints: np.ndarray) -> dict[str, bytes]:
+        """
+        Return every message's CDR bytes with the numbers patched in.
+
+        ``doubles``: the float64 fields of every template in order (template by template, each
+        in the order of its ``fields``); ``ints``: the int32 and uint32 fields likewise.
+        """
+        for kind, view, pos, which in self._groups:
+            view[pos] = (doubles if kind == 'd' else ints)[which]
+        mv = self._mv
+        return {key: bytes(mv[a:b]) for key, a, b in self._spans}

@@ -41,7 +41,6 @@ point (the floor under the seat), in the floor body's frame.
 from __future__ import annotations
 
 import math
-import operator
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import AccelStamped, WrenchStamped
@@ -51,7 +50,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64MultiArray, Header, MultiArrayDimension
 
-from .cdr_templates import CdrTemplate, set_field
+from .cdr_templates import CdrFrame, CdrTemplate, set_field
 from ..core.kinematics import GRAVITY, specific_force
 from ..core.model import output_layout
 from ..core.vehicle import load_vehicle
@@ -77,23 +76,17 @@ _IMU = [('orientation.x', 'd'), ('orientation.w', 'd'), ('angular_velocity.x', '
         ('linear_acceleration.z', 'd')]
 
 
-def _body_getter(x_index: dict, body) -> tuple:
+def _body_index(x_index: dict, body) -> tuple:
     """
-    ``(itemgetter of z, z', roll, roll', pitch, pitch' of x + [0.0], has pitch)``.
+    Return ``(indices of z, z', roll, roll', pitch, pitch' in the state, has pitch)``.
 
-    ``body`` None (a seat standing on the road: a seat-test platform) gives zeros.
+    An index is -1 where the body has no such dof; ``body`` None (a seat standing on the
+    road: a seat-test platform) has none.
     """
     name = '' if body is None else body.name
-    idx = [x_index.get(f'{name}_{q}', -1)
-           for q in ('z', 'z_dot', 'roll', 'roll_dot', 'pitch', 'pitch_dot')]
-    return operator.itemgetter(*idx), body is not None and 'pitch' in body.dofs
-
-
-def _orientation(roll: float, pitch: float) -> tuple:
-    """Quaternion ``(x, w, y, z)`` of ``Ry(pitch) Rx(roll)`` (the message field order)."""
-    sr, cr = math.sin(0.5 * roll), math.cos(0.5 * roll)
-    sp, cp = math.sin(0.5 * pitch), math.cos(0.5 * pitch)
-    return sr * cp, cr * cp, cr * sp, -sr * sp
+    idx = tuple(x_index.get(f'{name}_{q}', -1)
+                for q in ('z', 'z_dot', 'roll', 'roll_dot', 'pitch', 'pitch_dot'))
+    return idx, body is not None and 'pitch' in body.dofs
 
 
 def split_stamp(stamp_ns: int) -> tuple[int, int]:
@@ -157,20 +150,18 @@ class MessageSet:
         out_index = {n: i for i, n in enumerate(out_names)}
         floor = None if v.floor_body == 'road' else v.body(v.floor_body)
         axle = v.body(v.road_elements[0].upper)
-        # indices into the state, and the outputs with a 0.0 appended (-1: no such dof)
-        self._joints = operator.itemgetter(*(x_index[n] for n in dofs),
-                                           *(x_index[f'{n}_dot'] for n in dofs))
+        # indices into the state and the outputs (-1: no such dof; see _plan)
+        self._joint_idx = (*(x_index[n] for n in dofs), *(x_index[f'{n}_dot'] for n in dofs))
         self._gf = out_slices['generalized_forces']
-        self._body, self._body_pitch = _body_getter(x_index, floor)
-        self._axle, self._axle_pitch = _body_getter(x_index, axle)
+        self._body_idx, self._body_pitch = _body_index(x_index, floor)
+        self._axle_idx, self._axle_pitch = _body_index(x_index, axle)
         seat = v.seat
-        self._seat_out = operator.itemgetter(
+        self._seat_out_idx = (
             out_index[f'xdot.{v.seat_body}_z_dot'],
             out_index.get(f'xdot.{v.floor_body}_roll_dot', -1),
             out_index.get(f'xdot.{v.floor_body}_pitch_dot', -1),
             out_index[f'deflection.{seat}'], out_index[f'deflection_rate.{seat}'],
             out_index[f'spring_force.{seat}'], out_index[f'damper_force.{seat}'])
-        self._road_z, self._road_zd = slice(0, nr), slice(nr, 2 * nr)
         self._n_inputs = 2 * nr + 1
         # fixed names, frame ids, covariances and array lengths: the CDR layout never changes
         self.joint_states = JointState(name=list(dofs), position=[0.0] * nq,
@@ -193,7 +184,7 @@ class MessageSet:
             key = f'{b.name}_odom'
             setattr(self, key, self._odom(b.name))
             self.BODY_ODOMS[f'{b.name}/odom'] = key
-            self._body_odoms.append((key, *_body_getter(x_index, b)))
+            self._body_odoms.append((key, *_body_index(x_index, b)))
         self.accel = AccelStamped(header=Header(frame_id=frames['world']))
         self.body_odom = self._odom(frames['body'])
         self.axle_odom = self._odom(frames['axle'])
@@ -206,7 +197,8 @@ class MessageSet:
         self.clock = Clock()
         self.ticks = Float64MultiArray()
         self._ticks_templates: dict[int, CdrTemplate] = {}
-        self._templates: dict[str, CdrTemplate] | None = None
+        self._frame: CdrFrame | None = None
+        self._src: np.ndarray | None = None  # the numbers of a sample (:meth:`_plan`)
         bp = self._body_pitch
         self.FIELDS = {
             'joint_states': _STAMP + [(f'{a}[{i}]', 'd')
@@ -235,19 +227,117 @@ class MessageSet:
         return m
 
     # ------------------------------------------------------------------ values
-    @staticmethod
-    def _odom_values(z: float, zd: float, roll: float, roll_dot: float, pitch: float = 0.0,
-                     pitch_dot: float = 0.0, has_pitch: bool = False) -> tuple:
-        # nav_msgs/Odometry: twist in the child frame R = Ry(pitch) Rx(roll): R^T (0, 0, zd),
-        # angular velocity (roll', cos(roll) pitch', -sin(roll) pitch') (zero yaw)
-        s, c = math.sin(roll), math.cos(roll)
-        if not has_pitch:
-            half = 0.5 * roll
-            return (z, math.sin(half), math.cos(half), s * zd, c * zd, roll_dot)
-        qx, qw, qy, qz = _orientation(roll, pitch)
-        sp, cp = math.sin(pitch), math.cos(pitch)
-        return (z, qx, qw, cp * s * zd, cp * c * zd, roll_dot, qy, qz, -sp * zd,
-                c * pitch_dot, -s * pitch_dot)
+    def _plan(self) -> None:
+        """
+        Lay out the numbers of :meth:`_numbers` and the gather of the messages' float fields.
+
+        The source vector is ``x`` with a 0.0 appended (the slot of a dof a body does not
+        have), the outputs, the inputs, ``distance, speed, actuator_force, travel, rate,
+        spring + damper``, the seat/imu and seat/floor_imu blocks (10 each: :data:`_IMU`
+        then ``orientation.y, orientation.z``) and the odometry rows (:data:`_ODOM` then
+        :data:`_ODOM_PITCH`, 11 per body); each message's float fields are elements of it.
+        """
+        v = self.vehicle
+        nx, nr = 2 * len(v.dof_names), len(v.road_elements)
+        n_out = len(output_layout(v)[0])
+        zero = nx
+        o_out = nx + 1
+        o_u = o_out + n_out
+        o_misc = o_u + self._n_inputs
+        o_imu = o_misc + 6
+        o_fimu = o_imu + 10
+        o_odom = o_fimu + 10
+        odoms = [('body_odom', self._body_idx, self._body_pitch),
+                 ('axle_odom', self._axle_idx, self._axle_pitch),
+                 *((key, idx, pitch) for key, idx, pitch in self._body_odoms)]
+        nb = len(odoms)
+        self._src = np.zeros(o_odom + 11 * nb)
+        self._slots = (o_out, o_u, o_misc, o_imu, o_fimu, o_odom, nb)
+        self._odom_idx = np.array([idx for _, idx, _ in odoms], dtype=np.intp).T  # (6, nb)
+        self._odom_idx[self._odom_idx < 0] = zero
+
+        def out(i):
+            return zero if i < 0 else o_out + i
+
+        bp = self._body_pitch
+        so = self._seat_out_idx
+        block = list(range(8)) + ([8, 9] if bp else [])
+        gather = {
+            'joint_states': list(self._joint_idx) + [o_out + i for i in range(
+                self._gf.start, self._gf.stop)],
+            'imu': [o_imu + k for k in block],
+            'accel': [out(so[0]), out(so[1])] + ([out(so[2])] if bp else []),
+            **{key: [o_odom + f * nb + b for f in range(11 if pitch else 6)]
+               for b, (key, _, pitch) in enumerate(odoms)},
+            'floor_imu': [o_fimu + k for k in block],
+            'travel': [o_misc + 3, o_misc + 4, o_misc + 5],
+            'actuator': [o_misc + 2],
+            'road': [o_u + i for i in range(nr)] + [o_misc] + [o_u + nr + i for i in range(nr)]
+            + [o_misc + 1],
+            'clock': [],
+        }
+        assert list(gather) == list(self.FIELDS)
+        for key, fields in self.FIELDS.items():
+            assert len(gather[key]) == sum(k == 'd' for _, k in fields), key
+        self._gather = np.array([i for g in gather.values() for i in g], dtype=np.intp)
+        self._counts = [(key, len(g)) for key, g in gather.items()]
+
+    def _numbers(self, stamp_ns: int, x, out, actuator_force: float,
+                 accel_noise=(0.0, 0.0, 0.0), gyro_noise=(0.0, 0.0, 0.0), u=None,
+                 distance: float = 0.0, speed: float = 0.0, floor_acc: float = 0.0,
+                 pan_xy=(0.0, 0.0), floor_noise=(0.0,) * 6) -> tuple[tuple, np.ndarray]:
+        """``(sec, nanosec)`` and every message's float fields (arguments of :meth:`values`)."""
+        if self._src is None:
+            self._plan()
+        o_out, o_u, o_misc, o_imu, o_fimu, o_odom, nb = self._slots
+        src = self._src
+        nx = o_out - 1
+        src[:nx] = x
+        src[o_out:o_u] = out
+        if u is None:
+            src[o_u:o_misc] = 0.0
+        else:
+            src[o_u:o_misc] = u
+        so = self._seat_out_idx
+        seat_acc = float(out[so[0]])
+        travel, rate = float(out[so[3]]), float(out[so[4]])
+        spring_damper = float(out[so[5]]) + float(out[so[6]])
+        src[o_misc:o_misc + 2] = (distance, speed)
+        src[o_misc + 2:o_misc + 6] = (actuator_force, travel, rate, spring_damper)
+        # the odometry of every body at once: R = Ry(pitch) Rx(roll); twist in the child
+        # frame R^T (0, 0, zd), angular velocity (roll', cos(roll) pitch', -sin(roll) pitch')
+        z, zd, roll, roll_dot, pitch, pitch_dot = src[self._odom_idx]
+        sr, cr = np.sin(0.5 * roll), np.cos(0.5 * roll)
+        sp2, cp2 = np.sin(0.5 * pitch), np.cos(0.5 * pitch)
+        s, c = np.sin(roll), np.cos(roll)
+        sp, cp = np.sin(pitch), np.cos(pitch)
+        src[o_odom:] = np.concatenate((z, sr * cp2, cr * cp2, cp * s * zd, cp * c * zd, roll_dot,
+                                       cr * sp2, -sr * sp2, -sp * zd, c * pitch_dot,
+                                       -s * pitch_dot))
+        # seat/imu: REP 145 specific force in the seat frame (the floor body's), gravity
+        # included: R^T (0, 0, a + g); the floor body is the first odometry row
+        roll_s, roll_s_dot, pitch_s, pitch_s_dot = (float(src[i]) for i in self._odom_idx[2:, 0])
+        f = seat_acc + GRAVITY
+        s, c = math.sin(roll_s), math.cos(roll_s)
+        qx, qw, qy, qz = (float(src[o_odom + k * nb]) for k in (1, 2, 6, 7))
+        if self._body_pitch:
+            sp, cp = math.sin(pitch_s), math.cos(pitch_s)
+            omega = (roll_s_dot, c * pitch_s_dot, -s * pitch_s_dot)
+            acc = (-sp * f, cp * s * f, cp * c * f)
+        else:
+            omega = (roll_s_dot, 0.0, 0.0)
+            acc = (0.0, s * f, c * f)
+        if self.pan_axes:  # the pan's three axes: R^T (a_x, a_y, a_z + g)
+            acc = specific_force(float(pan_xy[0]), float(pan_xy[1]), seat_acc, roll_s, pitch_s)
+        src[o_imu:o_fimu] = (qx, qw, omega[0] + gyro_noise[0], omega[1] + gyro_noise[1],
+                             omega[2] + gyro_noise[2], acc[0] + accel_noise[0],
+                             acc[1] + accel_noise[1], acc[2] + accel_noise[2], qy, qz)
+        # the floor point (seat mounting point): no fore-aft or lateral motion of its own
+        ff = specific_force(0.0, 0.0, float(floor_acc), roll_s, pitch_s)
+        src[o_fimu:o_odom] = (qx, qw, omega[0] + floor_noise[3], omega[1] + floor_noise[4],
+                              omega[2] + floor_noise[5], ff[0] + floor_noise[0],
+                              ff[1] + floor_noise[1], ff[2] + floor_noise[2], qy, qz)
+        return split_stamp(stamp_ns), src[self._gather]
 
     def values(self, stamp_ns: int, x, out, actuator_force: float,
                accel_noise=(0.0, 0.0, 0.0), gyro_noise=(0.0, 0.0, 0.0), u=None,
@@ -263,54 +353,14 @@ class MessageSet:
         (world axes; seat/imu with ``pan_axes``), ``floor_noise`` the floor Imu's accelerometer
         [m/s²] and gyro [rad/s] noise (6,).
         """
-        x = [float(v) for v in x] + [0.0]
-        u = np.zeros(self._n_inputs) if u is None else u
-        st = split_stamp(stamp_ns)
-        gf = tuple(float(v) for v in out[self._gf])
-        seat_acc, roll_acc, pitch_acc, travel, rate, spring, damper = (
-            float(v) for v in self._seat_out(np.append(out, 0.0)))
-        body = self._body(x)
-        roll_s, roll_s_dot, pitch_s, pitch_s_dot = body[2:]
-        bp = self._body_pitch
-        # seat/imu: REP 145 specific force in the seat frame (the floor body's), gravity
-        # included: R^T (0, 0, a + g), R = Ry(pitch) Rx(roll)
-        f = seat_acc + GRAVITY
-        s, c = math.sin(roll_s), math.cos(roll_s)
-        if bp:
-            qx, qw, qy, qz = _orientation(roll_s, pitch_s)
-            sp, cp = math.sin(pitch_s), math.cos(pitch_s)
-            omega = (roll_s_dot, c * pitch_s_dot, -s * pitch_s_dot)
-            imu = (qx, qw, omega[0] + gyro_noise[0], omega[1] + gyro_noise[1],
-                   omega[2] + gyro_noise[2], -sp * f + accel_noise[0],
-                   cp * s * f + accel_noise[1], cp * c * f + accel_noise[2], qy, qz)
-        else:
-            half = 0.5 * roll_s
-            omega = (roll_s_dot, 0.0, 0.0)
-            imu = (math.sin(half), math.cos(half), roll_s_dot + gyro_noise[0],
-                   float(gyro_noise[1]), float(gyro_noise[2]), float(accel_noise[0]),
-                   s * f + accel_noise[1], c * f + accel_noise[2])
-        if self.pan_axes:  # the pan's three axes: R^T (a_x, a_y, a_z + g)
-            fp = specific_force(float(pan_xy[0]), float(pan_xy[1]), seat_acc, roll_s, pitch_s)
-            imu = imu[:5] + tuple(float(fp[k]) + accel_noise[k] for k in range(3)) + imu[8:]
-        # the floor point (seat mounting point): no fore-aft or lateral motion of its own
-        ff = specific_force(0.0, 0.0, float(floor_acc), roll_s, pitch_s)
-        floor_imu = imu[:2] + tuple(omega[k] + floor_noise[3 + k] for k in range(3)) + tuple(
-            float(ff[k]) + floor_noise[k] for k in range(3)) + imu[8:]
-        return {
-            'joint_states': st + self._joints(x) + gf,
-            'imu': st + imu,
-            'accel': st + (seat_acc, roll_acc) + ((pitch_acc,) if bp else ()),
-            'body_odom': st + self._odom_values(*body, has_pitch=bp),
-            'axle_odom': st + self._odom_values(*self._axle(x), has_pitch=self._axle_pitch),
-            **{key: st + self._odom_values(*get(x), has_pitch=pitch)
-               for key, get, pitch in self._body_odoms},
-            'floor_imu': st + floor_imu,
-            'travel': st + (travel, rate, spring + damper),
-            'actuator': st + (float(actuator_force),),
-            'road': st + (*(float(v) for v in u[self._road_z]), float(distance),
-                          *(float(v) for v in u[self._road_zd]), float(speed)),
-            'clock': st,
-        }
+        st, d = self._numbers(stamp_ns, x, out, actuator_force, accel_noise, gyro_noise, u,
+                              distance, speed, floor_acc, pan_xy, floor_noise)
+        d = d.tolist()
+        vals, i = {}, 0
+        for key, n in self._counts:
+            vals[key] = st + tuple(d[i:i + n])
+            i += n
+        return vals
 
     def fill(self, stamp_ns: int, x, out, actuator_force: float,
              accel_noise=(0.0, 0.0, 0.0), gyro_noise=(0.0, 0.0, 0.0), **road) -> dict[str, tuple]:
@@ -329,12 +379,15 @@ class MessageSet:
     def serialize(self, stamp_ns: int, x, out, actuator_force: float,
                   accel_noise=(0.0, 0.0, 0.0), gyro_noise=(0.0, 0.0, 0.0),
                   **road) -> dict[str, bytes]:
-        """Return the CDR bytes of every message (from templates; no message objects)."""
-        if self._templates is None:
-            self._templates = {attr: CdrTemplate(getattr(self, attr), fields)
-                               for attr, fields in self.FIELDS.items()}
-        vals = self.values(stamp_ns, x, out, actuator_force, accel_noise, gyro_noise, **road)
-        return {attr: self._templates[attr].pack(v) for attr, v in vals.items()}
+        """Return the CDR bytes of every message (one :class:`CdrFrame`; no message objects)."""
+        if self._frame is None:
+            self._frame = CdrFrame({attr: CdrTemplate(getattr(self, attr), fields)
+                                    for attr, fields in self.FIELDS.items()})
+            self._stamps = np.empty(self._frame.sizes['i'], dtype=np.int64)
+        st, d = self._numbers(stamp_ns, x, out, actuator_force, accel_noise, gyro_noise, **road)
+        ints = self._stamps
+        ints[0::2], ints[1::2] = st  # every message's only integers: (sec, nanosec)
+        return self._frame.pack(d, ints)
 
     def serialize_ticks(self, seat_acc, floor_acc, seat_acc_x=None, seat_acc_y=None) -> bytes:
         """

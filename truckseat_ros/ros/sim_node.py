@@ -710,8 +710,12 @@ class SimNode(Node):
         if self._get('publish_clock'):
             self._outputs.append((self.create_publisher(ClockMsg, '/clock', qos), 'clock'))
         self.pub_joint, self.pub_imu = self._outputs[0][0], self._outputs[1][0]
-        # (publisher, key, topic name): the name looked up once (each lookup calls into rcl)
-        self._out_named = [(p, key, p.topic_name) for p, key in self._outputs]
+        # (publisher handle, key, topic name): the name looked up once (each lookup calls into
+        # rcl); the period publishes its CDR bytes through the handle's publish_raw, what
+        # Publisher.publish calls for bytes, without its per-call type checks and handle guard
+        # (2-3 us a message, 19 messages a period for a truck): the publishers outlive the
+        # simulation thread, which destroy_node() stops and joins first
+        self._out_named = [(p.handle, key, p.topic_name) for p, key in self._outputs]
         self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', qos)
         self.pub_comfort = self.create_publisher(JointState, 'seat/comfort', state_qos)
         self.pub_description = self.create_publisher(String, 'vehicle_description',
@@ -891,6 +895,11 @@ class SimNode(Node):
             self._reset_requested = False
             self._publish_reset()
             return True
+        if self.recorder is not None and self.pacer.rtf <= 0:
+            # flat out: the writer thread writes the last period's messages while this thread
+            # integrates in compiled code without the GIL (about 200 us for a truck): woken
+            # here, it takes the GIL as the ticks release it, and is done before they end
+            self.recorder.writer.wake()
         try:
             sample = self.engine.advance(self.ticks_per_pub)
         except StepError as e:
@@ -926,14 +935,14 @@ class SimNode(Node):
             data['ticks'] = m.serialize_ticks(sample.seat_acc, sample.floor_acc,
                                               sample.seat_acc_x, sample.seat_acc_y)
         batch = []
-        for pub, key, topic in self._out_named:
+        for handle, key, topic in self._out_named:
             raw = data.get(key)
             if raw is not None:
-                pub.publish(raw)
+                handle.publish_raw(raw)
                 batch.append((topic, raw))
         if self.recorder is not None:
-            # real time: wake the writer thread now, while this thread sleeps; flat out: let
-            # the writer collect periods at its own pace
+            # real time: wake the writer thread now, while this thread sleeps; flat out: the
+            # next period wakes it
             self.recorder.write_period(batch, sample.stamp_ns, notify=self.pacer.rtf > 0)
         msg = self.comfort.message(sample.stamp_ns)
         if msg is not None:
@@ -1042,6 +1051,16 @@ class SimNode(Node):
         self.pacer.wake()
         self._wake_on_done()
         self.get_logger().info(f'duration reached at t = {self.engine.t:.3f} s; stopping')
+
+    def destroy_node(self) -> None:
+        """Stop and join the simulation thread (:meth:`close`), then destroy the node."""
+        thread = getattr(self, '_thread', None)  # None: __init__ failed before it
+        if thread is not None:
+            self.close()
+            if thread.is_alive() and threading.current_thread() is not thread:
+                self.get_logger().warning('simulation thread still running; waiting for it')
+                thread.join()  # it publishes through the handles destroyed below
+        super().destroy_node()
 
     def close(self) -> None:
         """Stop the simulation thread and close the recording (idempotent)."""
