@@ -37,6 +37,7 @@ from truckseat_ros.core.road_surface import (
     lohe_zehelein,
     make_road,
     parse_events,
+    Road,
     RoadEvent,
     tyre_lateral_positions,
     tyre_layout,
@@ -375,3 +376,31 @@ def test_the_sample_road_row_is_the_road_at_the_next_tick_after_any_change():
         s = e.advance(0)
         assert e.speed == speed and e.road is new
         np.testing.assert_array_equal(s.u[:2 * nr], direct(new, e.distance, speed))
+
+
+@pytest.mark.parametrize('border', ['repeat', 'keep', 'zero'])
+def test_the_compiled_table_lookup_is_the_numpy_one_and_linear_interpolation(border):
+    """Road.sample's table lookup: compiled = numpy path bit for bit; keep = np.interp."""
+    rng = np.random.default_rng(11)
+    n, dx = 64, 0.05
+    table = rng.normal(size=(2, n)) * 0.01
+    x = np.array([0.0, 0.0, -4.08, -4.08, -5.48, -5.48])
+    road = Road(table, dx, (0, 1, 0, 1, 0, 1), border, tyre_x=tuple(x),
+                groups={'all': tuple(range(6))})
+    flat, rows, xr, _ = road._flat
+    s = np.concatenate([rng.uniform(-8.0, 12.0, 300), [0.0, -0.0, 5.48, (n - 1) * dx, n * dx]])
+    z, slope = road.sample(s)
+    p = s[:, None] + x
+    z0, slope0, _ = road._table_rows_numpy(p, s, flat, rows, n, road._ev[3])
+    np.testing.assert_array_equal(z, z0)
+    np.testing.assert_array_equal(slope, slope0)
+    if border == 'keep':  # the held first and last samples outside the table
+        grid = np.arange(n) * dx
+        for j, tr in enumerate((0, 1, 0, 1, 0, 1)):
+            np.testing.assert_allclose(z[:, j], np.interp(p[:, j], grid, table[tr]),
+                                       rtol=0, atol=1e-15)
+            inside = (p[:, j] > 0) & (p[:, j] < (n - 1) * dx)
+            cell = np.floor(p[inside, j] / dx).astype(int)
+            np.testing.assert_allclose(slope[inside, j],
+                                       (table[tr, cell + 1] - table[tr, cell]) / dx, rtol=1e-12)
+            assert np.all(slope[~inside & ((p[:, j] < 0) | (p[:, j] > (n - 1) * dx)), j] == 0)

@@ -40,6 +40,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ._jit import njit
 from .vehicle import (
     CompiledVehicle,
     N_COEF,
@@ -165,6 +166,25 @@ def seat_mount(x, vehicle=None, xdot=None, linear: bool = False) -> SeatMount:
     return SeatMount(pan[0] - floor[0], pan[1] - floor[1], floor[0], floor[1], floor[2])
 
 
+@njit
+def _pan_rows(x, xdot, pitch, roll, dh, linear):
+    """``(a_x, a_y, roll, pitch)`` (n,) of :meth:`PanKinematics.horizontal`, rows (n, 2 nq)."""
+    n = x.shape[0]
+    out = np.zeros((4, n))
+    for k in range(n):
+        for j, sign, a, q in ((pitch, 1.0, 0, 3), (roll, -1.0, 1, 2)):
+            if j < 0:
+                continue
+            qd, qdd = x[k, 2 * j + 1], xdot[k, 2 * j + 1]
+            if linear:
+                out[a, k] = sign * dh * qdd
+            else:
+                ang = x[k, 2 * j]
+                out[a, k] = sign * dh * (math.cos(ang) * qdd - math.sin(ang) * qd * qd)
+            out[q, k] = x[k, 2 * j]
+    return out[0], out[1], out[2], out[3]
+
+
 def _n_bodies(cv: CompiledVehicle) -> int:
     return int(cv.structure[S_NB])
 
@@ -209,19 +229,16 @@ class PanKinematics:
         Return the pan's fore-aft, lateral accelerations [m/s²], the floor's roll, pitch [rad].
 
         ``(a_x, a_y, roll, pitch)``, each of the shape of ``x[..., 0]`` (zeros for a dof the
-        floor body does not have); no gravity, world axes.
+        floor body does not have); no gravity, world axes: ``a_x = h θ'' cos θ - h θ'² sin θ``,
+        ``a_y = -(h φ'' cos φ - h φ'² sin φ)`` with ``h`` :attr:`dh` (the linear model: ``h
+        θ''``, ``-h φ''``). One compiled pass over the rows (the simulator's every period).
         """
-        shape = np.shape(x)[:-1]
-        out = []
-        for j, sign in ((self.pitch, 1.0), (self.roll, -1.0)):
-            if j < 0:
-                out += [np.zeros(shape), np.zeros(shape)]
-                continue
-            sn, cs = _trig(x, j, linear)
-            qd, qdd = x[..., 2 * j + 1], xdot[..., 2 * j + 1]
-            out += [sign * self.dh * (qdd if linear else cs * qdd - sn * qd * qd),
-                    x[..., 2 * j]]
-        return out[0], out[2], out[3], out[1]
+        x, xdot = np.asarray(x, dtype=np.float64), np.asarray(xdot, dtype=np.float64)
+        shape = x.shape[:-1]
+        rows = _pan_rows(np.ascontiguousarray(x.reshape(-1, x.shape[-1])),
+                         np.ascontiguousarray(xdot.reshape(-1, xdot.shape[-1])),
+                         self.pitch, self.roll, self.dh, linear)
+        return tuple(r.reshape(shape)[()] for r in rows)  # [()]: one row gives numbers
 
     def __call__(self, x, xdot, linear: bool = False, gravity: bool = False) -> SeatPan:
         """Return :func:`seat_pan` of ``x``, ``xdot`` (..., 2 nq) [m/s²]."""
@@ -250,15 +267,28 @@ def specific_force(ax, ay, az, roll, pitch, linear: bool = False) -> SeatPan:
     [0.0, 0.0, 9.80665]
 
     """
-    fz = az + GRAVITY
     # numbers (the simulator's one message a period): math, arrays: numpy
     sin, cos = (math.sin, math.cos) if isinstance(roll, float) and isinstance(pitch, float) \
         else (np.sin, np.cos)
     (sp, cp), (st, ct) = ((roll, 1.0), (pitch, 1.0)) if linear else (
         (sin(roll), cos(roll)), (sin(pitch), cos(pitch)))
+    return SeatPan(*tilt(ax, ay, az + GRAVITY, sp, cp, st, ct))
+
+
+def tilt(ax, ay, fz, sp, cp, st, ct) -> tuple:
+    """
+    Return ``Rx(φ)ᵀ Ry(θ)ᵀ (a_x, a_y, f_z)`` from ``sin φ, cos φ, sin θ, cos θ``.
+
+    The formula of :func:`specific_force` (``f_z = a_z + g``), also compiled
+    (:data:`tilt_compiled`).
+    """
     fx1 = ct * ax - st * fz
     fz1 = st * ax + ct * fz
-    return SeatPan(fx1, cp * ay + sp * fz1, -sp * ay + cp * fz1)
+    return fx1, cp * ay + sp * fz1, -sp * ay + cp * fz1
+
+
+#: :func:`tilt` for compiled kernels (inlined; the same arithmetic).
+tilt_compiled = njit(inline='always')(tilt)
 
 
 def seat_pan(x, xdot, vehicle=None, linear: bool = False, gravity: bool = False) -> SeatPan:

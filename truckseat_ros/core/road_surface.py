@@ -37,6 +37,7 @@ import os
 
 import numpy as np
 
+from ._jit import JIT_ENABLED, njit
 from .names import ISO_CLASSES  # noqa: F401 (re-exported)
 from .params import ParameterError, validate
 from .paths import not_found_message
@@ -464,8 +465,11 @@ class Road:
         object.__setattr__(self, '_ev', (starts, prepared, xmax, xmin))
         # flat table, the offset of each tyre's row in it (one np.take per sample) and the
         # tyres' x (None when all are 0: the positions are then s itself)
-        object.__setattr__(self, '_flat', (tab.reshape(-1), track * tab.shape[1],
-                                           x if np.any(x != 0.0) else None))
+        # (and x itself for the compiled lookup; read-only arrays: one compiled signature)
+        flat = tab.reshape(-1)  # a copy where the table is not contiguous
+        flat.flags.writeable = False
+        object.__setattr__(self, '_flat', (flat, track * tab.shape[1],
+                                           x if np.any(x != 0.0) else None, x))
 
     @property
     def length(self) -> float:
@@ -520,16 +524,49 @@ class Road:
         at ``p = s + x_j`` on its row: ``z = a + f (b - a)``, ``dz/ds = (b - a) / dx`` with
         ``a, b`` the samples around ``p`` and ``f`` the fraction of the cell; before the start
         (``p < 0``) ``z`` is the row's first sample, slope 0. The engine's tyre rate is
-        ``speed * dz/ds``. Cost: about 10-20 µs for 10 distances.
+        ``speed * dz/ds``. Cost: about 3 µs for 11 distances under 12 tyres with numba (the
+        table lookup compiled), 20-30 µs without.
         """
         s = np.asarray(s, dtype=np.float64).reshape(-1)
-        flat, rows, x = self._flat
+        flat, rows, x, xs = self._flat
         starts, evs, xmax, xmin = self._ev
         n = self.table.shape[1]
         if not s.size:
             return np.zeros((0, rows.size)), np.zeros((0, rows.size))
         # p (m, nr), or (m, 1) broadcast over the tyres when every x is 0 (the paper's axle)
         p = s[:, None] if x is None else s[:, None] + x
+        lo = None
+        if JIT_ENABLED:  # the same arithmetic, element by element, in one compiled loop
+            z, slope = _table_rows(flat, rows, xs, s, 1.0 / self.dx, n,
+                                   BORDER_MODES.index(self.border))
+        else:
+            z, slope, lo = self._table_rows_numpy(p, s, flat, rows, n, xmin)
+        if self.ramps or self.gain0 != 1.0:
+            g, dg = self.gain(p)
+            z, slope = g * z, g * slope + dg * z
+        if evs:
+            lo = _min(s) if lo is None else lo
+            last = int(np.searchsorted(starts, _max(s) + xmax, side='right'))
+            for ev, cols, shift, x_low in evs[:last]:
+                if ev.end >= lo + x_low:
+                    if ev.kind == 'step' and lo + x_low > ev.distance + ev.length:
+                        z[:, cols] += ev.height  # a step after its ramp
+                        continue
+                    if isinstance(shift, float):  # the event's tyres share one x
+                        h, dh = ev.profile(s + shift)
+                        h, dh = h[:, None], dh[:, None]
+                    else:
+                        h, dh = ev.profile(s[:, None] + shift)
+                    z[:, cols] += h
+                    slope[:, cols] += dh
+        return z, slope
+
+    def _table_rows_numpy(self, p, s, flat, rows, n, xmin):
+        """
+        Return the table's elevation, slope at ``p`` and ``min(s)`` or None (numpy).
+
+        The path without numba; :func:`_table_rows` is the compiled one.
+        """
         q = p * (1.0 / self.dx)
         i = np.floor(q)
         if self.border == 'repeat':
@@ -556,28 +593,53 @@ class Road:
                 before = q < 0.0
                 z = np.where(before, flat.take(rows), z)
                 slope = np.where(before, 0.0, slope)
-        if self.ramps or self.gain0 != 1.0:
-            g, dg = self.gain(p)
-            z, slope = g * z, g * slope + dg * z
-        if evs:
-            lo = _min(s) if lo is None else lo
-            last = int(np.searchsorted(starts, _max(s) + xmax, side='right'))
-            for ev, cols, shift, x_low in evs[:last]:
-                if ev.end >= lo + x_low:
-                    if ev.kind == 'step' and lo + x_low > ev.distance + ev.length:
-                        z[:, cols] += ev.height  # a step after its ramp
-                        continue
-                    if isinstance(shift, float):  # the event's tyres share one x
-                        h, dh = ev.profile(s + shift)
-                        h, dh = h[:, None], dh[:, None]
-                    else:
-                        h, dh = ev.profile(s[:, None] + shift)
-                    z[:, cols] += h
-                    slope[:, cols] += dh
-        return z, slope
+        return z, slope, lo
 
 
 _min, _max = np.minimum.reduce, np.maximum.reduce  # without ndarray.min's Python wrapper
+
+
+@njit
+def _table_rows(flat, rows, x, s, inv_dx, n, mode):
+    """
+    Elevation and slope (m, nr) of a road table at ``s[k] + x[j]`` (:meth:`Road.sample`).
+
+    ``flat`` the table's rows end to end, ``rows`` (nr,) each tyre's row offset in it, ``x``
+    (nr,) its position [m], ``inv_dx`` [1/m] the inverse sample spacing, ``n`` the samples of
+    a row, ``mode`` the index of the border in :data:`BORDER_MODES`. Each element is the
+    arithmetic of the numpy path, in the same order, so the two agree bit for bit.
+    """
+    m, nr = s.shape[0], rows.shape[0]
+    z = np.empty((m, nr))
+    slope = np.empty((m, nr))
+    for k in range(m):
+        for j in range(nr):
+            q = (s[k] + x[j]) * inv_dx
+            i = math.floor(q)
+            r = rows[j]
+            if mode == 0:  # repeat
+                f = q - i
+                i0 = int(i) % n
+                i1 = (i0 + 1) % n
+            else:
+                i0 = int(min(max(i, 0.0), n - 2.0))
+                i1 = i0 + 1
+                f = min(max(q - i0, 0.0), 1.0)
+            a = flat[i0 + r]
+            d = flat[i1 + r] - a
+            sl = d * inv_dx
+            zz = a + f * d
+            if q < 0.0:  # before the start: the first sample (clipped cell, or repeat's)
+                sl = 0.0
+                if mode == 0:
+                    zz = flat[r]
+            elif mode != 0 and q > n - 1:
+                sl = 0.0
+                if mode == 2:  # zero
+                    zz = 0.0
+            z[k, j] = zz
+            slope[k, j] = sl
+    return z, slope
 
 
 def _columns(tyres: tuple):

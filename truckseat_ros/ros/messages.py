@@ -51,7 +51,8 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64MultiArray, Header, MultiArrayDimension
 
 from .cdr_templates import CdrFrame, CdrTemplate, set_field
-from ..core.kinematics import GRAVITY, specific_force
+from ..core._jit import njit
+from ..core.kinematics import GRAVITY, tilt_compiled
 from ..core.model import output_layout
 from ..core.vehicle import load_vehicle
 
@@ -252,8 +253,12 @@ class MessageSet:
                  *((key, idx, pitch) for key, idx, pitch in self._body_odoms)]
         nb = len(odoms)
         self._src = np.zeros(o_odom + 11 * nb)
-        self._slots = (o_out, o_u, o_misc, o_imu, o_fimu, o_odom, nb)
-        self._odom_idx = np.array([idx for _, idx, _ in odoms], dtype=np.intp).T  # (6, nb)
+        self._no_inputs = np.zeros(self._n_inputs)
+        self._layout = np.array((o_out, o_u, o_misc, o_imu, o_fimu, o_odom, nb,
+                                 self._body_pitch, self.pan_axes, *self._seat_out_idx),
+                                dtype=np.intp)
+        self._odom_idx = np.ascontiguousarray(
+            np.array([idx for _, idx, _ in odoms], dtype=np.intp).T)  # (6, nb)
         self._odom_idx[self._odom_idx < 0] = zero
 
         def out(i):
@@ -289,55 +294,14 @@ class MessageSet:
         """``(sec, nanosec)`` and every message's float fields (arguments of :meth:`values`)."""
         if self._src is None:
             self._plan()
-        o_out, o_u, o_misc, o_imu, o_fimu, o_odom, nb = self._slots
-        src = self._src
-        nx = o_out - 1
-        src[:nx] = x
-        src[o_out:o_u] = out
-        if u is None:
-            src[o_u:o_misc] = 0.0
-        else:
-            src[o_u:o_misc] = u
-        so = self._seat_out_idx
-        seat_acc = float(out[so[0]])
-        travel, rate = float(out[so[3]]), float(out[so[4]])
-        spring_damper = float(out[so[5]]) + float(out[so[6]])
-        src[o_misc:o_misc + 2] = (distance, speed)
-        src[o_misc + 2:o_misc + 6] = (actuator_force, travel, rate, spring_damper)
-        # the odometry of every body at once: R = Ry(pitch) Rx(roll); twist in the child
-        # frame R^T (0, 0, zd), angular velocity (roll', cos(roll) pitch', -sin(roll) pitch')
-        z, zd, roll, roll_dot, pitch, pitch_dot = src[self._odom_idx]
-        sr, cr = np.sin(0.5 * roll), np.cos(0.5 * roll)
-        sp2, cp2 = np.sin(0.5 * pitch), np.cos(0.5 * pitch)
-        s, c = np.sin(roll), np.cos(roll)
-        sp, cp = np.sin(pitch), np.cos(pitch)
-        src[o_odom:] = np.concatenate((z, sr * cp2, cr * cp2, cp * s * zd, cp * c * zd, roll_dot,
-                                       cr * sp2, -sr * sp2, -sp * zd, c * pitch_dot,
-                                       -s * pitch_dot))
-        # seat/imu: REP 145 specific force in the seat frame (the floor body's), gravity
-        # included: R^T (0, 0, a + g); the floor body is the first odometry row
-        roll_s, roll_s_dot, pitch_s, pitch_s_dot = (float(src[i]) for i in self._odom_idx[2:, 0])
-        f = seat_acc + GRAVITY
-        s, c = math.sin(roll_s), math.cos(roll_s)
-        qx, qw, qy, qz = (float(src[o_odom + k * nb]) for k in (1, 2, 6, 7))
-        if self._body_pitch:
-            sp, cp = math.sin(pitch_s), math.cos(pitch_s)
-            omega = (roll_s_dot, c * pitch_s_dot, -s * pitch_s_dot)
-            acc = (-sp * f, cp * s * f, cp * c * f)
-        else:
-            omega = (roll_s_dot, 0.0, 0.0)
-            acc = (0.0, s * f, c * f)
-        if self.pan_axes:  # the pan's three axes: R^T (a_x, a_y, a_z + g)
-            acc = specific_force(float(pan_xy[0]), float(pan_xy[1]), seat_acc, roll_s, pitch_s)
-        src[o_imu:o_fimu] = (qx, qw, omega[0] + gyro_noise[0], omega[1] + gyro_noise[1],
-                             omega[2] + gyro_noise[2], acc[0] + accel_noise[0],
-                             acc[1] + accel_noise[1], acc[2] + accel_noise[2], qy, qz)
-        # the floor point (seat mounting point): no fore-aft or lateral motion of its own
-        ff = specific_force(0.0, 0.0, float(floor_acc), roll_s, pitch_s)
-        src[o_fimu:o_odom] = (qx, qw, omega[0] + floor_noise[3], omega[1] + floor_noise[4],
-                              omega[2] + floor_noise[5], ff[0] + floor_noise[0],
-                              ff[1] + floor_noise[1], ff[2] + floor_noise[2], qy, qz)
-        return split_stamp(stamp_ns), src[self._gather]
+        aux = np.array((distance, speed, actuator_force, floor_acc, pan_xy[0], pan_xy[1],
+                        *accel_noise, *gyro_noise, *floor_noise), dtype=np.float64)
+        d = np.empty(self._gather.size)
+        _fill_numbers(self._src, np.asarray(x, dtype=np.float64),
+                      np.asarray(out, dtype=np.float64),
+                      self._no_inputs if u is None else np.asarray(u, dtype=np.float64), aux,
+                      self._odom_idx, self._layout, self._gather, d)
+        return split_stamp(stamp_ns), d
 
     def values(self, stamp_ns: int, x, out, actuator_force: float,
                accel_noise=(0.0, 0.0, 0.0), gyro_noise=(0.0, 0.0, 0.0), u=None,
@@ -414,3 +378,96 @@ class MessageSet:
         for k, c in enumerate(cols):
             data[k::w] = c
         return t.pack(data.tolist())
+
+
+@njit(nrt=False)
+def _fill_numbers(src, x, out, u, aux, odom_idx, lay, gather, d):
+    """
+    Fill the source vector of :meth:`MessageSet._plan` and gather the float fields into ``d``.
+
+    ``aux``: distance, speed, actuator force, floor acceleration, the pan's a_x and a_y, the
+    seat/imu accelerometer and gyro noise (3 + 3), the floor Imu's (6); ``lay``: the offsets
+    of the outputs, inputs, misc, imu, floor imu and odometry blocks, the number of odometry
+    rows, whether the floor body pitches, ``pan_axes``, the seat output indices (7).
+
+    Every body's odometry: ``R = Ry(pitch) Rx(roll)``, its quaternion, the twist in the child
+    frame ``R^T (0, 0, z')``, the angular velocity ``(roll', cos(roll) pitch', -sin(roll)
+    pitch')``; seat/imu: REP 145 specific force in the floor body's frame, gravity included:
+    ``R^T (0, 0, a + g)``, or with ``pan_axes`` ``R^T (a_x, a_y, a_z + g)``; seat/floor_imu
+    the seat mounting point's ``R^T (0, 0, a_floor + g)``.
+    """
+    o_out, o_u, o_misc, o_imu, o_fimu, o_odom, nb = (lay[0], lay[1], lay[2], lay[3], lay[4],
+                                                     lay[5], lay[6])
+    bp, pan_axes = lay[7] != 0, lay[8] != 0
+    nx = o_out - 1
+    for i in range(nx):
+        src[i] = x[i]
+    src[nx] = 0.0
+    for i in range(out.shape[0]):
+        src[o_out + i] = out[i]
+    for i in range(u.shape[0]):
+        src[o_u + i] = u[i]
+    seat_acc = out[lay[9]]
+    src[o_misc] = aux[0]
+    src[o_misc + 1] = aux[1]
+    src[o_misc + 2] = aux[2]
+    src[o_misc + 3] = out[lay[12]]
+    src[o_misc + 4] = out[lay[13]]
+    src[o_misc + 5] = out[lay[14]] + out[lay[15]]
+    for b in range(nb):
+        z, zd = src[odom_idx[0, b]], src[odom_idx[1, b]]
+        roll, roll_dot = src[odom_idx[2, b]], src[odom_idx[3, b]]
+        pitch, pitch_dot = src[odom_idx[4, b]], src[odom_idx[5, b]]
+        sr, cr = math.sin(0.5 * roll), math.cos(0.5 * roll)
+        sp2, cp2 = math.sin(0.5 * pitch), math.cos(0.5 * pitch)
+        s, c = math.sin(roll), math.cos(roll)
+        sp, cp = math.sin(pitch), math.cos(pitch)
+        o = o_odom + b
+        src[o] = z
+        src[o + nb] = sr * cp2
+        src[o + 2 * nb] = cr * cp2
+        src[o + 3 * nb] = cp * s * zd
+        src[o + 4 * nb] = cp * c * zd
+        src[o + 5 * nb] = roll_dot
+        src[o + 6 * nb] = cr * sp2
+        src[o + 7 * nb] = -sr * sp2
+        src[o + 8 * nb] = -sp * zd
+        src[o + 9 * nb] = c * pitch_dot
+        src[o + 10 * nb] = -s * pitch_dot
+    # the floor body is the first odometry row
+    roll_s, roll_s_dot = src[odom_idx[2, 0]], src[odom_idx[3, 0]]
+    pitch_s, pitch_s_dot = src[odom_idx[4, 0]], src[odom_idx[5, 0]]
+    f = seat_acc + GRAVITY
+    s, c = math.sin(roll_s), math.cos(roll_s)
+    sp, cp = math.sin(pitch_s), math.cos(pitch_s)
+    qx, qw = src[o_odom + nb], src[o_odom + 2 * nb]
+    qy, qz = src[o_odom + 6 * nb], src[o_odom + 7 * nb]
+    if bp:
+        w0, w1, w2 = roll_s_dot, c * pitch_s_dot, -s * pitch_s_dot
+        a0, a1, a2 = -sp * f, cp * s * f, cp * c * f
+    else:
+        w0, w1, w2 = roll_s_dot, 0.0, 0.0
+        a0, a1, a2 = 0.0, s * f, c * f
+    if pan_axes:  # the pan's three axes
+        a0, a1, a2 = tilt_compiled(aux[4], aux[5], seat_acc + GRAVITY, s, c, sp, cp)
+    _imu_block(src, o_imu, qx, qw, qy, qz, w0, w1, w2, a0, a1, a2, aux, 6, 9)
+    # the floor point (seat mounting point): no fore-aft or lateral motion of its own
+    a0, a1, a2 = tilt_compiled(0.0, 0.0, aux[3] + GRAVITY, s, c, sp, cp)
+    _imu_block(src, o_fimu, qx, qw, qy, qz, w0, w1, w2, a0, a1, a2, aux, 12, 15)
+    for i in range(gather.shape[0]):
+        d[i] = src[gather[i]]
+
+
+@njit(inline='always')
+def _imu_block(src, o, qx, qw, qy, qz, w0, w1, w2, a0, a1, a2, aux, an, gn):
+    """One Imu's 10 numbers at ``src[o:]``: accelerometer noise ``aux[an:]``, gyro ``aux[gn:]``."""
+    src[o] = qx
+    src[o + 1] = qw
+    src[o + 2] = w0 + aux[gn]
+    src[o + 3] = w1 + aux[gn + 1]
+    src[o + 4] = w2 + aux[gn + 2]
+    src[o + 5] = a0 + aux[an]
+    src[o + 6] = a1 + aux[an + 1]
+    src[o + 7] = a2 + aux[an + 2]
+    src[o + 8] = qy
+    src[o + 9] = qz

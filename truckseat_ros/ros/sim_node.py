@@ -84,7 +84,7 @@ from ..core.params import (
     validate_rates,
 )
 from ..core.road import check_profile, RoadImpact, RoadInputError
-from ..core.road_surface import class_gd0, make_road, parse_events
+from ..core.road_surface import class_gd0, make_road, parse_events, Road
 from ..core.stepper import StepError
 from ..core.vehicle import BODY_PARAMETERS, LAW_DEFAULTS, load_vehicle, resolve, VehicleError
 
@@ -310,6 +310,8 @@ def load_kernels(engine: SimEngine | None = None, ticks_per_pub: int = 10,
         watcher.start()
     try:
         s = spare.advance(ticks_per_pub)
+        if spare.road is None:  # the compiled road lookup, for a road set live later
+            Road(np.zeros((2, 4)), 0.1).sample(np.zeros(2))
         comfort.update(s.seat_acc, s.floor_acc, s.seat_acc_x, s.seat_acc_y)
         comfort.message(s.stamp_ns)
         msgs.serialize(s.stamp_ns, s.x, s.outputs, s.actuator_force, **sample_values(s))
