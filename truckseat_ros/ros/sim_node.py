@@ -71,6 +71,7 @@ from .rt_tuning import CpuIdleLimit, keep_threads_off, lock_memory, pin_current_
 from .. import __version__
 from ..core._jit import JIT_ENABLED
 from ..core.engine import SimEngine
+from ..core.kinematics import PanKinematics
 from ..core.linear import linear_system
 from ..core.names import PAPER_INITIAL_STATE
 from ..core.params import (
@@ -312,6 +313,9 @@ def load_kernels(engine: SimEngine | None = None, ticks_per_pub: int = 10,
         s = spare.advance(ticks_per_pub)
         if spare.road is None:  # the compiled road lookup, for a road set live later
             Road(np.zeros((2, 4)), 0.1).sample(np.zeros(2))
+        if not spare.pan_axes:  # the pan rows, for any other vehicle started later
+            n = len(spare.x)
+            PanKinematics(spare.stepper.compiled).horizontal(np.zeros((2, n)), np.zeros((2, n)))
         comfort.update(s.seat_acc, s.floor_acc, s.seat_acc_x, s.seat_acc_y)
         comfort.message(s.stamp_ns)
         msgs.serialize(s.stamp_ns, s.x, s.outputs, s.actuator_force, **sample_values(s))
