@@ -128,3 +128,12 @@ def test_the_trucks_messages_against_rotations():
         omega = Rotation.from_euler('x', roll).inv().apply([0.0, pd, 0.0]) + [rd, 0.0, 0.0]
         np.testing.assert_allclose([t.angular.x, t.angular.y, t.angular.z], omega, atol=1e-15)
         assert m.pose.pose.position.z == x[f'{body}_z']
+
+
+def test_docstring_examples_run():
+    """The CdrTemplate and CdrFrame examples are real."""
+    import doctest
+
+    from truckseat_ros.ros import cdr_templates
+
+    assert doctest.testmod(cdr_templates).failed == 0

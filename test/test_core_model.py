@@ -257,7 +257,7 @@ def test_docstring_examples_run():
     import importlib
 
     failed = 0
-    for name in ('params', 'forces', 'model', 'stepper', 'road', 'engine'):
+    for name in ('params', 'forces', 'model', 'stepper', 'road', 'engine', 'kinematics'):
         mod = importlib.import_module(f'truckseat_ros.core.{name}')
         failed += doctest.testmod(mod, optionflags=doctest.ELLIPSIS).failed
     assert failed == 0
