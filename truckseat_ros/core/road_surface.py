@@ -528,21 +528,19 @@ class Road:
         table lookup compiled), 20-30 µs without.
         """
         s = np.asarray(s, dtype=np.float64).reshape(-1)
-        flat, rows, x, xs = self._flat
+        flat, rows, _, xs = self._flat
         starts, evs, xmax, xmin = self._ev
         n = self.table.shape[1]
         if not s.size:
             return np.zeros((0, rows.size)), np.zeros((0, rows.size))
-        # p (m, nr), or (m, 1) broadcast over the tyres when every x is 0 (the paper's axle)
-        p = s[:, None] if x is None else s[:, None] + x
         lo = None
         if JIT_ENABLED:  # the same arithmetic, element by element, in one compiled loop
             z, slope = _table_rows(flat, rows, xs, s, 1.0 / self.dx, n,
                                    BORDER_MODES.index(self.border))
         else:
-            z, slope, lo = self._table_rows_numpy(p, s, flat, rows, n, xmin)
+            z, slope, lo = self._table_rows_numpy(self._positions(s), s, flat, rows, n, xmin)
         if self.ramps or self.gain0 != 1.0:
-            g, dg = self.gain(p)
+            g, dg = self.gain(self._positions(s))
             z, slope = g * z, g * slope + dg * z
         if evs:
             lo = _min(s) if lo is None else lo
@@ -560,6 +558,11 @@ class Road:
                     z[:, cols] += h
                     slope[:, cols] += dh
         return z, slope
+
+    def _positions(self, s: np.ndarray) -> np.ndarray:
+        """``s + x`` (m, nr), or (m, 1) broadcast over the tyres when every x is 0."""
+        x = self._flat[2]
+        return s[:, None] if x is None else s[:, None] + x
 
     def _table_rows_numpy(self, p, s, flat, rows, n, xmin):
         """

@@ -182,8 +182,8 @@ class CdrFrame:
             spans.append((key, start, size))
             size += -size % 8
         self._buf = bytearray(size)
-        for _, start, end in spans:
-            self._buf[start:end] = templates[_]._template
+        for key, start, end in spans:
+            self._buf[start:end] = templates[key]._template
         self._mv = memoryview(self._buf)
         self._spans = tuple(spans)
         self.sizes = {'d': len(places['d']), 'i': len(places['i']) + len(places['I'])}

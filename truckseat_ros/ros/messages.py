@@ -199,6 +199,7 @@ class MessageSet:
         self.ticks = Float64MultiArray()
         self._ticks_templates: dict[int, CdrTemplate] = {}
         self._frame: CdrFrame | None = None
+        self._stamps: np.ndarray | None = None  # the frame's integers: (sec, nanosec) each
         self._src: np.ndarray | None = None  # the numbers of a sample (:meth:`_plan`)
         bp = self._body_pitch
         self.FIELDS = {
